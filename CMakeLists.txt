@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(omav VERSION 0.1.0 LANGUAGES CXX)
+
+# omav: real-time NMPC flight controller for overactuated tilt-rotor MAVs.
+# Target graph (one direction): omav_core <- omav_hal <- {omav_drivers, omav_sim_hal} <- app
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(OMAV_BUILD_TESTS "Build unit tests" ON)
+option(OMAV_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+option(OMAV_SANITIZE "Sanitizers to enable: '', 'address,undefined' or 'thread'" "")
+option(OMAV_STATIC_LIBSTDCXX "Link libstdc++/libgcc statically (onboard deployment)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(OmavTargets)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+if(OMAV_SANITIZE)
+  add_compile_options(-fsanitize=${OMAV_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${OMAV_SANITIZE})
+endif()
+if(OMAV_STATIC_LIBSTDCXX)
+  add_link_options(-static-libstdc++ -static-libgcc)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(hal)
+add_subdirectory(drivers)
+add_subdirectory(sim_hal)
+add_subdirectory(app)
+
+if(OMAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

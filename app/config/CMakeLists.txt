@@ -1,0 +1,6 @@
+find_package(yaml-cpp REQUIRED)
+file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(omav_config STATIC ${_srcs})
+target_include_directories(omav_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omav_config PUBLIC omav_core yaml-cpp)
+omav_strict_warnings(omav_config)

@@ -1,0 +1,49 @@
+# Tests mirror the source tree: tests/<area>/**/<name>_test.cpp becomes one GoogleTest
+# executable linked against that area's library. Folders needing more (HIL, fuzzers,
+# emulated runs) add a tests.cmake file next to their tests; it is included here.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(omav_test_support OBJECT support/alloc_counter.cpp)
+target_include_directories(omav_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omav_test_support PUBLIC GTest::gtest)
+
+set(OMAV_TEST_LIBS_core omav_core)
+set(OMAV_TEST_LIBS_hal omav_hal)
+set(OMAV_TEST_LIBS_drivers omav_drivers)
+set(OMAV_TEST_LIBS_sim_hal omav_sim_hal)
+set(OMAV_TEST_LIBS_app omav_app_libs)
+
+# omav_add_gtest(<source> <libs...>): one executable per test file.
+function(omav_add_gtest src)
+  file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  string(REGEX REPLACE "\\.cpp$" "" _name ${_rel})
+  string(REPLACE "/" "_" _name ${_name})
+  add_executable(${_name} ${src})
+  target_link_libraries(${_name} PRIVATE ${ARGN} omav_test_support GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${_name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              OMAV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+endfunction()
+
+foreach(_area core hal drivers sim_hal app)
+  file(GLOB_RECURSE _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_area}/*_test.cpp)
+  foreach(_t ${_tests})
+    omav_add_gtest(${_t} ${OMAV_TEST_LIBS_${_area}})
+  endforeach()
+endforeach()
+
+file(GLOB_RECURSE _extra CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
+foreach(_e ${_extra})
+  include(${_e})
+endforeach()
+
+if(OMAV_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+  foreach(_b ${_benches})
+    get_filename_component(_n ${_b} NAME_WE)
+    add_executable(${_n} ${_b})
+    target_link_libraries(${_n} PRIVATE omav_app_libs benchmark::benchmark)
+  endforeach()
+endif()
