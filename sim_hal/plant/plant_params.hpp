@@ -1,0 +1,44 @@
+#pragma once
+// Every number of the simulated plant (all from the `sim:` section of the config).
+#include <cstdint>
+
+#include "core/allocation/platform_geometry.hpp"
+#include "core/model/rigid_body.hpp"
+
+namespace omav::sim {
+
+struct ModelMismatch {
+  double mass_scale{1.0};          // plant mass = scale × controller model mass
+  double inertia_scale{1.0};       // plant inertia = scale × controller model inertia
+  double thrust_coeff_scale{1.0};  // plant k_f (and k_m) = scale × model
+  Vec3 com_offset_B_m{Vec3::Zero()};  // true CoM relative to the model's CoM
+};
+
+struct GustParams {
+  double std_N{0.0};               // stationary 1σ of each world-force component
+  double time_constant_s{1.0};     // Ornstein-Uhlenbeck correlation time
+};
+
+struct SensorNoise {
+  double position_m{0.0};
+  double attitude_rad{0.0};
+  double velocity_m_s{0.0};
+  double rate_rad_s{0.0};
+};
+
+struct PlantParams {
+  RigidBodyParams body;            // the controller's model; the plant applies `mismatch`
+  PlatformGeometry geometry;       // the controller's geometry; the plant applies `mismatch`
+  ModelMismatch mismatch;
+  Vec3 force_disturbance_W_N{Vec3::Zero()};
+  Vec3 torque_disturbance_B_Nm{Vec3::Zero()};
+  GustParams gust;
+  SensorNoise noise;
+  double rotor_time_constant_s{0.02};   // first-order lag of rotor speed
+  double servo_time_constant_s{0.02};   // first-order lag of the tilt servo, then rate limit
+  double physics_rate_hz{1000.0};
+  double state_rate_hz{200.0};          // rate at which the state input delivers samples
+  std::uint64_t seed{1};
+};
+
+}  // namespace omav::sim
