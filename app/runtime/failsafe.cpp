@@ -1,0 +1,115 @@
+#include "app/runtime/failsafe.hpp"
+
+namespace omav::runtime {
+
+const char* to_string(FlightMode m) noexcept {
+  switch (m) {
+    case FlightMode::kDisarmed: return "disarmed";
+    case FlightMode::kArmed: return "armed";
+    case FlightMode::kTracking: return "tracking";
+    case FlightMode::kFailsafe: return "failsafe";
+  }
+  return "unknown";
+}
+const char* to_string(FailsafeReason r) noexcept {
+  switch (r) {
+    case FailsafeReason::kNone: return "none";
+    case FailsafeReason::kStateStale: return "state_stale";
+    case FailsafeReason::kStateInvalid: return "state_invalid";
+    case FailsafeReason::kNmpcUnhealthy: return "nmpc_unhealthy";
+    case FailsafeReason::kActuatorError: return "actuator_error";
+    case FailsafeReason::kOutputInvalid: return "output_invalid";
+  }
+  return "unknown";
+}
+const char* to_string(ControlSource s) noexcept {
+  switch (s) {
+    case ControlSource::kZero: return "zero";
+    case ControlSource::kIdle: return "idle";
+    case ControlSource::kNmpc: return "nmpc";
+    case ControlSource::kPd: return "pd";
+    case ControlSource::kHoverHold: return "hover_hold";
+  }
+  return "unknown";
+}
+
+void FailsafeMachine::enter(FlightMode m, FailsafeReason r) noexcept {
+  if (m != mode_) ++transitions_;
+  mode_ = m;
+  if (m == FlightMode::kArmed) reason_ = FailsafeReason::kNone;  // a new flight
+  if (r != FailsafeReason::kNone) reason_ = r;                   // latched until re-armed
+  unusable_since_s_ = -1.0;
+}
+
+ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
+  // Orderly disarm has priority over everything, from every mode.
+  if (in.shutdown) shut_down_ = true;
+  if (shut_down_ || in.command == Command::kDisarm) {
+    if (mode_ != FlightMode::kDisarmed) enter(FlightMode::kDisarmed, FailsafeReason::kNone);
+    if (in.command == Command::kArm || in.command == Command::kTrack) ++rejected_;
+    return ControlSource::kZero;
+  }
+  const bool usable = state_usable(in);
+  const bool invalid = in.state_received && !in.state_valid;
+  const bool stale = in.state_received && in.state_valid && in.state_age_s > stale_after_s_;
+
+  switch (mode_) {
+    case FlightMode::kDisarmed:
+      if (in.command == Command::kArm) {
+        if (usable) {
+          enter(FlightMode::kArmed, FailsafeReason::kNone);
+          return ControlSource::kIdle;
+        }
+        ++rejected_;
+      } else if (in.command == Command::kTrack) {
+        ++rejected_;
+      }
+      return ControlSource::kZero;
+
+    case FlightMode::kArmed:
+      if (!usable) {  // on the ground without a state: do not stay armed
+        enter(FlightMode::kDisarmed, FailsafeReason::kNone);
+        return ControlSource::kZero;
+      }
+      if (in.command == Command::kTrack) {
+        enter(FlightMode::kTracking, FailsafeReason::kNone);
+        return ControlSource::kNmpc;
+      }
+      if (in.command == Command::kArm) ++rejected_;
+      return ControlSource::kIdle;
+
+    case FlightMode::kTracking: {
+      FailsafeReason r = FailsafeReason::kNone;
+      if (invalid || !in.state_received) r = FailsafeReason::kStateInvalid;
+      else if (stale) r = FailsafeReason::kStateStale;
+      else if (in.output_invalid) r = FailsafeReason::kOutputInvalid;
+      else if (in.nmpc_bad_streak > p_.nmpc_bad_cycles) r = FailsafeReason::kNmpcUnhealthy;
+      else if (in.actuator_error_streak >= p_.actuator_error_cycles) r = FailsafeReason::kActuatorError;
+      if (in.command == Command::kArm || in.command == Command::kTrack) ++rejected_;
+      if (r == FailsafeReason::kNone) return ControlSource::kNmpc;
+      enter(FlightMode::kFailsafe, r);
+      break;  // fall through to the failsafe output below
+    }
+    case FlightMode::kFailsafe:
+      if (in.command == Command::kArm || in.command == Command::kTrack) ++rejected_;
+      break;
+  }
+
+  // Failsafe.
+  if (in.actuator_error_streak >= p_.actuator_disarm_cycles) {
+    enter(FlightMode::kDisarmed, FailsafeReason::kNone);
+    return ControlSource::kZero;
+  }
+  if (usable) {
+    unusable_since_s_ = -1.0;
+    return ControlSource::kPd;
+  }
+  if (unusable_since_s_ < 0.0) unusable_since_s_ = in.t_s;
+  if (in.t_s - unusable_since_s_ >= p_.hold_timeout_s) {
+    enter(FlightMode::kDisarmed, FailsafeReason::kNone);
+    return ControlSource::kZero;
+  }
+  return ControlSource::kHoverHold;
+}
+
+}  // namespace omav::runtime

@@ -1,0 +1,87 @@
+#pragma once
+// The flight-mode state machine run by the allocation thread once per tick (plain code, no
+// OS, no time source of its own: everything arrives in FailsafeInputs).
+//
+//   disarmed --arm (fresh valid state)--> armed --track--> tracking
+//   tracking --stale/invalid state | NMPC bad > K cycles | actuator errors--> failsafe
+//   any --disarm | SIGINT/SIGTERM--> disarmed (zero rotor commands)
+//   armed --stale/invalid state--> disarmed
+//   failsafe --no usable state for hold_timeout_s | actuator errors persisting--> disarmed
+//
+// In failsafe the PD controller takes over inside the allocation thread whenever the state
+// is usable; without a usable state the last hover wrench is held until the timeout.
+// Failsafe is latched: only a disarm leaves it. step() is noexcept, allocation-free.
+#include <cstdint>
+
+#include "app/runtime/runtime_params.hpp"
+
+namespace omav::runtime {
+
+enum class FlightMode : std::uint8_t { kDisarmed = 0, kArmed, kTracking, kFailsafe };
+enum class FailsafeReason : std::uint8_t {
+  kNone = 0,
+  kStateStale,      // newest state older than stale_state_periods NMPC periods
+  kStateInvalid,    // state flagged invalid or non-finite
+  kNmpcUnhealthy,   // NMPC overran / failed for more than nmpc_bad_cycles cycles
+  kActuatorError,   // HAL write errors for actuator_error_cycles consecutive ticks
+  kOutputInvalid,   // the allocation produced a non-finite command (never sent)
+};
+enum class Command : std::uint8_t { kNone = 0, kArm, kTrack, kDisarm };
+
+/// What the allocation thread must output this tick.
+enum class ControlSource : std::uint8_t {
+  kZero = 0,   // disarmed: every rotor at zero (ActuatorCommand::armed = false)
+  kIdle,       // armed on the ground: rotors at idle, no controller
+  kNmpc,       // apply the NMPC's wrench trajectory
+  kPd,         // PD controller inside the allocation thread
+  kHoverHold,  // no usable state: hold the last hover wrench
+};
+
+const char* to_string(FlightMode m) noexcept;
+const char* to_string(FailsafeReason r) noexcept;
+const char* to_string(ControlSource s) noexcept;
+
+struct FailsafeInputs {
+  double t_s{0.0};                 // allocation tick time
+  Command command{Command::kNone};  // operator command consumed this tick
+  bool shutdown{false};            // SIGINT/SIGTERM received
+  bool state_received{false};      // a state sample exists
+  double state_age_s{0.0};         // t_s − stamp of the newest state
+  bool state_valid{false};         // valid flag and all components finite
+  int nmpc_bad_streak{0};          // consecutive NMPC cycles overrun or failed
+  int actuator_error_streak{0};    // consecutive ticks whose HAL write failed
+  bool output_invalid{false};      // last tick's command was non-finite (and was blocked)
+};
+
+class FailsafeMachine {
+ public:
+  FailsafeMachine(const FailsafeParams& p, double nmpc_period_s) noexcept
+      : p_(p), stale_after_s_(p.stale_state_periods * nmpc_period_s) {}
+
+  /// Advance one tick and return what to output. Real-time safe: noexcept, no heap.
+  ControlSource step(const FailsafeInputs& in) noexcept;
+
+  FlightMode mode() const noexcept { return mode_; }
+  /// Why failsafe was last entered (kept after the disarm, cleared by the next arm).
+  FailsafeReason reason() const noexcept { return reason_; }
+  std::uint32_t transitions() const noexcept { return transitions_; }
+  std::uint32_t rejected_commands() const noexcept { return rejected_; }
+  double stale_after_s() const noexcept { return stale_after_s_; }
+
+ private:
+  bool state_usable(const FailsafeInputs& in) const noexcept {
+    return in.state_received && in.state_valid && in.state_age_s <= stale_after_s_;
+  }
+  void enter(FlightMode m, FailsafeReason r) noexcept;
+
+  FailsafeParams p_;
+  double stale_after_s_;
+  FlightMode mode_{FlightMode::kDisarmed};
+  FailsafeReason reason_{FailsafeReason::kNone};
+  double unusable_since_s_{-1.0};
+  bool shut_down_{false};
+  std::uint32_t transitions_{0};
+  std::uint32_t rejected_{0};
+};
+
+}  // namespace omav::runtime

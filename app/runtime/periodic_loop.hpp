@@ -1,0 +1,70 @@
+#pragma once
+// A fixed-period loop on CLOCK_MONOTONIC: sleeps with clock_nanosleep(TIMER_ABSTIME) until
+// each release time, measures wake-up latency (wake − release) and compute time, and counts
+// overruns (body still running at the next release). After an overrun the loop skips the
+// release times already past (counted as missed) instead of bursting to catch up.
+#include <atomic>
+#include <cstdint>
+#include <ctime>
+
+#include "app/runtime/loop_health.hpp"
+
+namespace omav::runtime {
+
+/// CLOCK_MONOTONIC in ns. Real-time safe (vDSO, no syscall on x86-64).
+inline std::int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+/// Sleep until an absolute CLOCK_MONOTONIC time (retries on EINTR). Real-time safe.
+void sleep_until_ns(std::int64_t t_ns) noexcept;
+
+/// What the body of one cycle sees.
+struct Tick {
+  std::uint64_t index{0};      // 0, 1, 2, ... (missed periods included)
+  std::int64_t release_ns{0};  // scheduled release time (CLOCK_MONOTONIC)
+  std::int64_t wake_ns{0};     // actual wake-up time
+};
+
+class PeriodicLoop {
+ public:
+  /// health.period_ns must be > 0. The first release is start_ns (or now + one period).
+  explicit PeriodicLoop(LoopHealth& health) noexcept : h_(health) {}
+
+  /// Run body(const Tick&) every period until stop becomes true. body must be noexcept.
+  /// Real-time safe: no heap, no locks, no formatting.
+  template <typename Body>
+  void run(const std::atomic<bool>& stop, Body&& body, std::int64_t start_ns = 0) noexcept {
+    const std::int64_t T = h_.period_ns;
+    std::int64_t release = start_ns > 0 ? start_ns : monotonic_ns() + T;
+    std::uint64_t index = 0;
+    while (!stop.load(std::memory_order_acquire)) {
+      sleep_until_ns(release);
+      const std::int64_t wake = monotonic_ns();
+      h_.wake_latency.record(wake - release);
+      body(Tick{index, release, wake});
+      const std::int64_t end = monotonic_ns();
+      h_.compute.record(end - wake);
+      h_.last_compute_ns.store(end - wake, std::memory_order_relaxed);
+      h_.cycles.fetch_add(1, std::memory_order_relaxed);
+      std::int64_t next = release + T;
+      ++index;
+      if (end > next) {
+        h_.overruns.fetch_add(1, std::memory_order_relaxed);
+        // Skip the releases already in the past; the next one is the first in the future.
+        const std::int64_t skipped = (end - next) / T + 1;
+        h_.missed_periods.fetch_add(static_cast<std::uint64_t>(skipped), std::memory_order_relaxed);
+        next += skipped * T;
+        index += static_cast<std::uint64_t>(skipped);
+      }
+      release = next;
+    }
+  }
+
+ private:
+  LoopHealth& h_;
+};
+
+}  // namespace omav::runtime

@@ -1,0 +1,39 @@
+#pragma once
+// Plain configuration of the onboard runtime (parsed from config/omav.yaml `runtime:` by
+// app/config/runtime_config.cpp). No behaviour here.
+#include <cstddef>
+#include <cstdint>
+
+namespace omav::runtime {
+
+/// Real-time attributes of one thread. Each is attempted; what the OS refuses is reported
+/// with a warning and the thread falls back to SCHED_OTHER (never silently).
+struct ThreadRtParams {
+  bool fifo{true};                         // SCHED_FIFO at `priority`, else SCHED_OTHER
+  int priority{80};                        // 1..99 (SCHED_FIFO)
+  int cpu{-1};                             // pin to this CPU; -1 = no affinity
+  std::size_t prefault_stack_bytes{256 * 1024};  // stack touched before arming (0 = none)
+};
+
+/// Failsafe thresholds (see app/runtime/failsafe.hpp).
+struct FailsafeParams {
+  int stale_state_periods{3};      // state older than this many NMPC periods is stale
+  int nmpc_bad_cycles{5};          // > this many consecutive NMPC overruns/failures → PD
+  int actuator_error_cycles{10};   // >= this many consecutive write errors → failsafe
+  int actuator_disarm_cycles{200}; // >= this many consecutive write errors → disarm
+  double hold_timeout_s{1.0};      // failsafe with no usable state for this long → disarm
+};
+
+struct RuntimeParams {
+  double nmpc_rate_hz{100.0};
+  double allocation_rate_hz{200.0};
+  double sim_rate_hz{1000.0};      // --hal sim: plant stepping thread
+  double status_rate_hz{1.0};      // status line
+  bool lock_memory{true};          // mlockall(MCL_CURRENT | MCL_FUTURE)
+  ThreadRtParams nmpc{true, 79, 1, 256 * 1024};
+  ThreadRtParams allocation{true, 80, 0, 256 * 1024};
+  ThreadRtParams sim{true, 81, 0, 256 * 1024};
+  FailsafeParams failsafe;
+};
+
+}  // namespace omav::runtime

@@ -1,0 +1,215 @@
+#include "app/runtime/failsafe.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tests/support/alloc_counter.hpp"
+
+namespace omav::runtime {
+namespace {
+
+constexpr double kNmpcPeriod = 0.01;  // 100 Hz
+
+FailsafeParams params() {
+  FailsafeParams p;
+  p.stale_state_periods = 3;
+  p.nmpc_bad_cycles = 5;
+  p.actuator_error_cycles = 10;
+  p.actuator_disarm_cycles = 50;
+  p.hold_timeout_s = 0.5;
+  return p;
+}
+
+FailsafeInputs healthy(double t) {
+  FailsafeInputs in;
+  in.t_s = t;
+  in.state_received = true;
+  in.state_age_s = 0.004;
+  in.state_valid = true;
+  return in;
+}
+
+struct Fixture : ::testing::Test {
+  FailsafeMachine m{params(), kNmpcPeriod};
+  double t = 0.0;
+  ControlSource tick(FailsafeInputs in) {
+    t += 0.005;
+    in.t_s = t;
+    return m.step(in);
+  }
+  void fly() {
+    FailsafeInputs in = healthy(0);
+    in.command = Command::kArm;
+    ASSERT_EQ(tick(in), ControlSource::kIdle);
+    in.command = Command::kTrack;
+    ASSERT_EQ(tick(in), ControlSource::kNmpc);
+    ASSERT_EQ(m.mode(), FlightMode::kTracking);
+  }
+};
+
+using Failsafe = Fixture;
+
+TEST_F(Failsafe, StartsDisarmedAndOutputsZeroRotors) {
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  EXPECT_EQ(tick(healthy(0)), ControlSource::kZero);
+}
+
+TEST_F(Failsafe, ArmWithFreshValidStateGoesArmedAtIdle) {
+  FailsafeInputs in = healthy(0);
+  in.command = Command::kArm;
+  EXPECT_EQ(tick(in), ControlSource::kIdle);
+  EXPECT_EQ(m.mode(), FlightMode::kArmed);
+}
+
+TEST_F(Failsafe, ArmWithoutStateIsRejected) {
+  FailsafeInputs in;
+  in.command = Command::kArm;
+  EXPECT_EQ(tick(in), ControlSource::kZero);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  EXPECT_EQ(m.rejected_commands(), 1u);
+}
+
+TEST_F(Failsafe, TrackWhileDisarmedIsRejected) {
+  FailsafeInputs in = healthy(0);
+  in.command = Command::kTrack;
+  EXPECT_EQ(tick(in), ControlSource::kZero);
+  EXPECT_EQ(m.rejected_commands(), 1u);
+}
+
+TEST_F(Failsafe, ArmedThenTrackGivesNmpcControl) { fly(); }
+
+TEST_F(Failsafe, ArmedLosingTheStateDisarms) {
+  FailsafeInputs in = healthy(0);
+  in.command = Command::kArm;
+  tick(in);
+  FailsafeInputs bad = healthy(0);
+  bad.state_valid = false;
+  EXPECT_EQ(tick(bad), ControlSource::kZero);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+}
+
+// Stale: older than 3 NMPC periods (30 ms). Exactly 30 ms is still fresh.
+TEST_F(Failsafe, StateOlderThanThreeNmpcPeriodsEntersFailsafe) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.state_age_s = 0.030;
+  EXPECT_EQ(tick(in), ControlSource::kNmpc);
+  in.state_age_s = 0.0301;
+  EXPECT_EQ(tick(in), ControlSource::kHoverHold);  // no usable state: hold hover
+  EXPECT_EQ(m.mode(), FlightMode::kFailsafe);
+  EXPECT_EQ(m.reason(), FailsafeReason::kStateStale);
+}
+
+TEST_F(Failsafe, InvalidStateEntersFailsafe) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.state_valid = false;  // the flow computes this from the valid flag and isfinite()
+  EXPECT_EQ(tick(in), ControlSource::kHoverHold);
+  EXPECT_EQ(m.reason(), FailsafeReason::kStateInvalid);
+}
+
+TEST_F(Failsafe, StateReturningInFailsafeHandsControlToPd) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.state_age_s = 0.05;
+  EXPECT_EQ(tick(in), ControlSource::kHoverHold);
+  EXPECT_EQ(tick(healthy(0)), ControlSource::kPd);
+  EXPECT_EQ(m.mode(), FlightMode::kFailsafe);  // latched: not back to NMPC
+}
+
+TEST_F(Failsafe, NoUsableStateForTheHoldTimeoutDisarms) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.state_age_s = 1.0;
+  ControlSource s = tick(in);  // enters failsafe at this tick
+  int ticks = 1;
+  while (s == ControlSource::kHoverHold && ticks < 1000) {
+    s = tick(in);
+    ++ticks;
+  }
+  EXPECT_EQ(s, ControlSource::kZero);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  EXPECT_EQ(m.reason(), FailsafeReason::kStateStale);  // kept for the log
+  EXPECT_EQ(ticks, 101);  // 0.5 s / 5 ms = 100 ticks after entering
+}
+
+TEST_F(Failsafe, NmpcBadForMoreThanKCyclesHandsControlToPd) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.nmpc_bad_streak = 5;  // K = 5: not yet
+  EXPECT_EQ(tick(in), ControlSource::kNmpc);
+  in.nmpc_bad_streak = 6;
+  EXPECT_EQ(tick(in), ControlSource::kPd);
+  EXPECT_EQ(m.mode(), FlightMode::kFailsafe);
+  EXPECT_EQ(m.reason(), FailsafeReason::kNmpcUnhealthy);
+  in.nmpc_bad_streak = 0;  // NMPC recovers: PD keeps control until disarm
+  EXPECT_EQ(tick(in), ControlSource::kPd);
+}
+
+TEST_F(Failsafe, ActuatorErrorsEnterFailsafeThenDisarmWhenTheyPersist) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.actuator_error_streak = 9;
+  EXPECT_EQ(tick(in), ControlSource::kNmpc);
+  in.actuator_error_streak = 10;
+  EXPECT_EQ(tick(in), ControlSource::kPd);
+  EXPECT_EQ(m.reason(), FailsafeReason::kActuatorError);
+  in.actuator_error_streak = 49;
+  EXPECT_EQ(tick(in), ControlSource::kPd);
+  in.actuator_error_streak = 50;
+  EXPECT_EQ(tick(in), ControlSource::kZero);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+}
+
+TEST_F(Failsafe, NonFiniteOutputEntersFailsafeWithPd) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.output_invalid = true;
+  EXPECT_EQ(tick(in), ControlSource::kPd);
+  EXPECT_EQ(m.reason(), FailsafeReason::kOutputInvalid);
+}
+
+TEST_F(Failsafe, ShutdownSignalDisarmsFromEveryModeAndStaysDisarmed) {
+  for (int start = 0; start < 4; ++start) {
+    FailsafeMachine mm{params(), kNmpcPeriod};
+    FailsafeInputs in = healthy(0.1);
+    if (start >= 1) { in.command = Command::kArm; mm.step(in); }
+    if (start >= 2) { in.command = Command::kTrack; mm.step(in); }
+    if (start >= 3) { in.command = Command::kNone; in.nmpc_bad_streak = 100; mm.step(in); }
+    ASSERT_EQ(static_cast<int>(mm.mode()), start);
+    FailsafeInputs sig = healthy(0.2);
+    sig.shutdown = true;
+    EXPECT_EQ(mm.step(sig), ControlSource::kZero);
+    EXPECT_EQ(mm.mode(), FlightMode::kDisarmed);
+    FailsafeInputs rearm = healthy(0.3);
+    rearm.command = Command::kArm;  // after a shutdown signal, arming is refused
+    EXPECT_EQ(mm.step(rearm), ControlSource::kZero);
+  }
+}
+
+TEST_F(Failsafe, DisarmCommandFromFailsafeDisarmsAndRearmClearsTheReason) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.nmpc_bad_streak = 10;
+  tick(in);
+  ASSERT_EQ(m.mode(), FlightMode::kFailsafe);
+  FailsafeInputs d = healthy(0);
+  d.command = Command::kDisarm;
+  EXPECT_EQ(tick(d), ControlSource::kZero);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  FailsafeInputs a = healthy(0);
+  a.command = Command::kArm;
+  EXPECT_EQ(tick(a), ControlSource::kIdle);
+  EXPECT_EQ(m.reason(), FailsafeReason::kNone);
+}
+
+TEST_F(Failsafe, StepNeverAllocates) {
+  test::HeapGuard g;
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.nmpc_bad_streak = 10;
+  for (int i = 0; i < 100; ++i) tick(in);
+  EXPECT_EQ(g.count(), 0u);
+}
+
+}  // namespace
+}  // namespace omav::runtime

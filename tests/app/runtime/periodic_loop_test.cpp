@@ -1,0 +1,82 @@
+#include "app/runtime/periodic_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace omav::runtime {
+namespace {
+
+TEST(PeriodicLoop, ReleasesAreExactlyOnePeriodApartAndLatencyIsMeasured) {
+  LoopHealth h;
+  h.period_ns = 2'000'000;  // 2 ms
+  PeriodicLoop loop(h);
+  std::atomic<bool> stop{false};
+  std::vector<Tick> ticks;
+  ticks.reserve(100);
+  loop.run(stop, [&](const Tick& t) noexcept {
+    ticks.push_back(t);
+    if (ticks.size() == 50) stop.store(true);
+  });
+  ASSERT_EQ(ticks.size(), 50u);
+  std::uint64_t overruns = h.overruns.load();
+  for (std::size_t i = 1; i < ticks.size(); ++i) {
+    const auto steps = ticks[i].index - ticks[i - 1].index;  // >1 only after an overrun
+    EXPECT_EQ(ticks[i].release_ns - ticks[i - 1].release_ns,
+              static_cast<std::int64_t>(steps) * h.period_ns);
+    EXPECT_GE(ticks[i].wake_ns, ticks[i].release_ns);  // TIMER_ABSTIME never wakes early
+  }
+  EXPECT_EQ(h.cycles.load(), 50u);
+  HistogramSnapshot lat;
+  h.wake_latency.snapshot(lat);
+  EXPECT_EQ(lat.n, 50u);
+  EXPECT_GE(h.missed_periods.load(), overruns);
+}
+
+// A body that runs 2.5 periods every 5th cycle overruns; the loop skips the releases already
+// past (counted as missed) and stays on the original grid. The machine is shared, so extra
+// overruns from scheduling hiccups may occur; the bookkeeping must account for every one.
+TEST(PeriodicLoop, OverrunsAreCountedAndPastReleasesSkipped) {
+  LoopHealth h;
+  h.period_ns = 4'000'000;  // 4 ms
+  PeriodicLoop loop(h);
+  std::atomic<bool> stop{false};
+  std::vector<Tick> ticks;
+  std::vector<std::int64_t> ends;
+  ticks.reserve(64);
+  ends.reserve(64);
+  loop.run(stop, [&](const Tick& t) noexcept {
+    ticks.push_back(t);
+    if (ticks.size() % 5 == 0) {
+      while (monotonic_ns() < t.release_ns + 5 * h.period_ns / 2) {
+      }
+    }
+    if (ticks.size() == 21) stop.store(true);
+    ends.push_back(monotonic_ns());
+  });
+  ASSERT_EQ(ticks.size(), 21u);
+  const std::int64_t T = h.period_ns;
+  const std::int64_t t0 = ticks.front().release_ns;
+  std::uint64_t overruns = 0, missed = 0;
+  for (std::size_t i = 0; i < ticks.size(); ++i) {
+    EXPECT_EQ(ticks[i].release_ns - t0, static_cast<std::int64_t>(ticks[i].index) * T);
+    if (i + 1 == ticks.size()) break;
+    const std::uint64_t gap = ticks[i + 1].index - ticks[i].index;
+    if (gap > 1) {
+      ++overruns;
+      missed += gap - 1;
+      // The next release is after the body ended (the past ones were skipped).
+      EXPECT_GT(ticks[i + 1].release_ns, ends[i]);
+    }
+    if ((i + 1) % 5 == 0) EXPECT_GE(gap, 3u) << "deliberate 2.5-period overrun at tick " << i;
+  }
+  // The last tick (index 20, not a busy one) may itself have overrun only by a hiccup.
+  EXPECT_GE(h.overruns.load(), overruns);
+  EXPECT_LE(h.overruns.load(), overruns + 1);
+  EXPECT_GE(overruns, 4u);
+  EXPECT_GE(h.missed_periods.load(), missed);
+  EXPECT_GE(missed, 8u);  // (2.5T − T)/T + 1 = 2 per deliberate overrun
+}
+
+}  // namespace
+}  // namespace omav::runtime
