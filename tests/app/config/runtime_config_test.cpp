@@ -1,0 +1,121 @@
+#include "app/config/runtime_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace omav::config {
+namespace {
+
+const char* kGood = R"(
+runtime:
+  nmpc_rate_hz: 100
+  allocation_rate_hz: 200
+  sim_rate_hz: 1000
+  status_rate_hz: 1
+  lock_memory: true
+  threads:
+    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 256}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 128}
+    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0}
+  failsafe:
+    stale_state_periods: 3
+    nmpc_bad_cycles: 5
+    actuator_error_cycles: 10
+    actuator_disarm_cycles: 200
+    hold_timeout_s: 1.5
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto i = s.find(from);
+  EXPECT_NE(i, std::string::npos) << from;
+  return s.replace(i, from.size(), to);
+}
+
+void expect_error(const std::string& yaml, const std::string& key, const std::string& what) {
+  try {
+    parse_runtime(YamlNode::load_string(yaml, "test.yaml"));
+    ADD_FAILURE() << "no error for " << key;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    EXPECT_EQ(e.file(), "test.yaml");
+  }
+}
+
+TEST(RuntimeConfig, ParsesEveryField) {
+  const auto p = parse_runtime(YamlNode::load_string(kGood, "test.yaml"));
+  EXPECT_DOUBLE_EQ(p.nmpc_rate_hz, 100.0);
+  EXPECT_DOUBLE_EQ(p.allocation_rate_hz, 200.0);
+  EXPECT_DOUBLE_EQ(p.sim_rate_hz, 1000.0);
+  EXPECT_DOUBLE_EQ(p.status_rate_hz, 1.0);
+  EXPECT_TRUE(p.lock_memory);
+  EXPECT_EQ(p.nmpc.priority, 79);
+  EXPECT_EQ(p.nmpc.cpu, 1);
+  EXPECT_EQ(p.nmpc.prefault_stack_bytes, 256u * 1024u);
+  EXPECT_EQ(p.allocation.prefault_stack_bytes, 128u * 1024u);
+  EXPECT_FALSE(p.sim.fifo);
+  EXPECT_EQ(p.sim.cpu, -1);
+  EXPECT_EQ(p.failsafe.stale_state_periods, 3);
+  EXPECT_EQ(p.failsafe.nmpc_bad_cycles, 5);
+  EXPECT_EQ(p.failsafe.actuator_error_cycles, 10);
+  EXPECT_EQ(p.failsafe.actuator_disarm_cycles, 200);
+  EXPECT_DOUBLE_EQ(p.failsafe.hold_timeout_s, 1.5);
+}
+
+TEST(RuntimeConfig, TheProjectConfigParses) {
+  const auto p = parse_runtime(YamlNode::load_file(std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml"));
+  EXPECT_GT(p.allocation_rate_hz, 0.0);
+}
+
+TEST(RuntimeConfig, MissingSectionIsAnError) {
+  expect_error("vehicle: {}\n", "runtime", "");
+}
+
+TEST(RuntimeConfig, AllocationRateMustBeAnIntegerMultipleOfTheNmpcRate) {
+  expect_error(replace(kGood, "allocation_rate_hz: 200", "allocation_rate_hz: 150"),
+               "runtime.allocation_rate_hz", "integer multiple");
+  expect_error(replace(kGood, "allocation_rate_hz: 200", "allocation_rate_hz: 50"),
+               "runtime.allocation_rate_hz", "integer multiple");
+}
+
+TEST(RuntimeConfig, SimRateBelowAllocationRateIsAnError) {
+  expect_error(replace(kGood, "sim_rate_hz: 1000", "sim_rate_hz: 100"), "runtime.sim_rate_hz",
+               "at least allocation_rate_hz");
+}
+
+TEST(RuntimeConfig, RateOutOfRangeIsAnError) {
+  expect_error(replace(kGood, "nmpc_rate_hz: 100", "nmpc_rate_hz: 0"), "runtime.nmpc_rate_hz", "");
+  expect_error(replace(kGood, "status_rate_hz: 1", "status_rate_hz: fast"), "runtime.status_rate_hz", "");
+}
+
+TEST(RuntimeConfig, LockMemoryMustBeABoolean) {
+  expect_error(replace(kGood, "lock_memory: true", "lock_memory: 3"), "runtime.lock_memory", "");
+}
+
+TEST(RuntimeConfig, ThreadAttributesAreValidated) {
+  expect_error(replace(kGood, "priority: 79", "priority: 0"), "runtime.threads.nmpc.priority", "");
+  expect_error(replace(kGood, "priority: 80", "priority: 100"), "runtime.threads.allocation.priority", "");
+  expect_error(replace(kGood, "cpu: 1,", "cpu: -2,"), "runtime.threads.nmpc.cpu", "");
+  expect_error(replace(kGood, "prefault_stack_kib: 128", "prefault_stack_kib: -1"),
+               "runtime.threads.allocation.prefault_stack_kib", "");
+  expect_error(replace(kGood, "{fifo: false,", "{fifo: maybe,"), "runtime.threads.sim.fifo", "");
+  expect_error(replace(kGood, "    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0}\n", ""),
+               "runtime.threads.sim", "");
+}
+
+TEST(RuntimeConfig, FailsafeThresholdsAreValidated) {
+  expect_error(replace(kGood, "stale_state_periods: 3", "stale_state_periods: 0"),
+               "runtime.failsafe.stale_state_periods", "");
+  expect_error(replace(kGood, "nmpc_bad_cycles: 5", "nmpc_bad_cycles: -1"),
+               "runtime.failsafe.nmpc_bad_cycles", "");
+  expect_error(replace(kGood, "actuator_error_cycles: 10", "actuator_error_cycles: 0"),
+               "runtime.failsafe.actuator_error_cycles", "");
+  expect_error(replace(kGood, "actuator_disarm_cycles: 200", "actuator_disarm_cycles: 5"),
+               "runtime.failsafe.actuator_disarm_cycles", "at least actuator_error_cycles");
+  expect_error(replace(kGood, "hold_timeout_s: 1.5", "hold_timeout_s: -1"),
+               "runtime.failsafe.hold_timeout_s", "");
+}
+
+}  // namespace
+}  // namespace omav::config
