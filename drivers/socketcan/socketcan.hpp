@@ -1,0 +1,95 @@
+#pragma once
+// Linux SocketCAN raw socket (AF_CAN, SOCK_RAW, CAN_RAW) for 29-bit DroneCAN frames.
+//  - Non-blocking: every call returns at once (MSG_DONTWAIT / O_NONBLOCK).
+//  - Receive filters: only the listed message data type ids (any source node) pass the
+//    kernel filter; an empty list receives everything (the bus tool).
+//  - Error frames enabled (CAN_RAW_ERR_FILTER = all) and counted by class, never returned.
+//  - Kernel receive timestamps (SO_TIMESTAMPNS), converted to CLOCK_MONOTONIC so they share
+//    the hal::Clock base; kernel receive-queue drops are counted from SO_RXQ_OVFL.
+//  - Bounded transmit: a small SO_SNDBUF caps the frames queued in the kernel; when the queue
+//    is full (EAGAIN/ENOBUFS) the frame is DROPPED (drop-newest) and counted — the caller's
+//    next cycle supersedes it; nothing ever waits.
+//  - Interface down/up: ENETDOWN/ENODEV from send/recv, or the link flags polled by
+//    service(), mark the link down; service() reopens the socket (new ifindex if the
+//    interface was recreated) once the link is up again, and counts both events.
+// open()/close()/service() make syscalls and may allocate (not for the 200 Hz thread;
+// service() is cheap and non-blocking but belongs to the receive thread). try_send() and
+// try_receive() are real-time safe: noexcept, non-blocking, no heap.
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "drivers/dronecan/can_frame.hpp"
+
+namespace omav::drivers::socketcan {
+
+struct SocketCanConfig {
+  std::string iface{"vcan0"};
+  static constexpr std::size_t kMaxFilters = 16;
+  std::array<std::uint16_t, kMaxFilters> accept_type_ids{};  // message data type ids
+  std::size_t n_accept{0};                                   // 0: accept all frames
+  int sndbuf_bytes{4096};   // kernel tx budget; the kernel doubles it, min ~2 KiB
+  int rcvbuf_bytes{65536};
+  bool receive_own{false};  // CAN_RAW_RECV_OWN_MSGS (tests)
+};
+
+struct SocketCanCounters {
+  std::atomic<std::uint64_t> tx_frames{0};
+  std::atomic<std::uint64_t> tx_dropped_full{0};   // EAGAIN / ENOBUFS: queue full, dropped
+  std::atomic<std::uint64_t> tx_dropped_down{0};   // link down / socket closed
+  std::atomic<std::uint64_t> tx_errors{0};         // any other send error
+  std::atomic<std::uint64_t> rx_frames{0};
+  std::atomic<std::uint64_t> rx_non_extended{0};   // 11-bit or RTR frames, discarded
+  std::atomic<std::uint64_t> rx_errors{0};
+  std::atomic<std::uint64_t> rx_kernel_drops{0};   // SO_RXQ_OVFL: socket queue overflowed
+  std::atomic<std::uint64_t> error_frames{0};
+  std::atomic<std::uint64_t> bus_off{0};
+  std::atomic<std::uint64_t> controller_errors{0}; // CAN_ERR_CRTL (warning/passive/overflow)
+  std::atomic<std::uint64_t> link_down_events{0};
+  std::atomic<std::uint64_t> reopens{0};
+};
+
+enum class TxResult : std::uint8_t { kSent = 0, kQueueFull, kLinkDown, kError };
+
+class SocketCan {
+ public:
+  SocketCan() = default;
+  ~SocketCan();
+  SocketCan(const SocketCan&) = delete;
+  SocketCan& operator=(const SocketCan&) = delete;
+
+  /// Open and bind; false with a message in *error (interface missing, no AF_CAN, ...).
+  bool open(const SocketCanConfig& cfg, std::string* error);
+  void close() noexcept;
+
+  /// Queue one frame. Real-time safe: noexcept, never blocks, no heap.
+  TxResult try_send(const dronecan::CanFrame& f) noexcept;
+  /// Take one received data frame (error frames are counted and skipped). Real-time safe.
+  bool try_receive(dronecan::CanFrame& out) noexcept;
+  /// Wait up to timeout_ms for something to read (poll). For the receive thread only.
+  bool wait_readable(int timeout_ms) noexcept;
+  /// Detect link down/up and reopen when needed. Receive thread; non-blocking.
+  void service() noexcept;
+
+  bool link_up() const noexcept { return link_up_.load(std::memory_order_relaxed); }
+  bool is_open() const noexcept { return fd_.load(std::memory_order_relaxed) >= 0; }
+  const SocketCanCounters& counters() const noexcept { return counters_; }
+  const SocketCanConfig& config() const noexcept { return cfg_; }
+
+ private:
+  int open_socket(std::string* error) noexcept;
+  bool iface_up(int* ifindex) const noexcept;
+  void mark_down() noexcept;
+  void count_error_frame(const dronecan::CanFrame& f, std::uint32_t raw_id) noexcept;
+
+  SocketCanConfig cfg_;
+  std::atomic<int> fd_{-1};
+  std::atomic<bool> link_up_{false};
+  int ifindex_{0};
+  SocketCanCounters counters_;
+  std::uint32_t last_ovfl_{0};
+};
+
+}  // namespace omav::drivers::socketcan
