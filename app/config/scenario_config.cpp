@@ -1,0 +1,53 @@
+#include "app/config/scenario_config.hpp"
+
+#include "core/reference/harmonic_reference.hpp"
+#include "core/reference/step_reference.hpp"
+
+namespace omav::config {
+
+std::vector<std::string> scenario_names(const YamlNode& root) {
+  std::vector<std::string> names;
+  const YamlNode s = root.child("scenarios");
+  for (const auto& kv : s.raw()) names.push_back(kv.first.as<std::string>());
+  return names;
+}
+
+Scenario parse_scenario(const YamlNode& root, const std::string& name) {
+  const YamlNode all = root.child("scenarios");
+  if (!all.has(name)) {
+    std::string list;
+    for (const auto& n : scenario_names(root)) list += (list.empty() ? "" : "|") + n;
+    all.fail(name, "a scenario defined in the file (" + list + ")");
+  }
+  const YamlNode s = all.child(name);
+  Scenario sc;
+  sc.name = name;
+  sc.duration_s = s.positive("duration_s");
+  const std::string type = s.one_of("type", {"harmonic", "step"});
+  if (type == "harmonic") {
+    HarmonicReferenceParams p;
+    p.ramp_s = s.non_negative("ramp_s");
+    const Vec3 po = s.vec3("position_offset_m");
+    const Vec3 pa = s.vec3("position_amplitude_m");
+    const auto pp = s.numbers("position_period_s", 3, 1e-3);
+    const Vec3 ea = s.vec3("euler_amplitude_rad");
+    const auto ep = s.numbers("euler_period_s", 3, 1e-3);
+    for (int k = 0; k < 3; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      p.position_m[k] = {po(k), pa(k), pp[kk]};
+      p.euler_rad[k] = {0.0, ea(k), ep[kk]};
+    }
+    sc.reference = std::make_unique<HarmonicReference>(p, "harmonic");
+  } else {
+    StepReferenceParams p;
+    p.start_p_W_m = s.vec3("start_position_m");
+    p.position_step_time_s = s.non_negative("position_step_time_s");
+    p.position_step_m = s.vec3("position_step_m");
+    p.attitude_step_time_s = s.non_negative("attitude_step_time_s");
+    p.attitude_step_euler_rad = s.vec3("attitude_step_euler_rad");
+    sc.reference = std::make_unique<StepReference>(p);
+  }
+  return sc;
+}
+
+}  // namespace omav::config

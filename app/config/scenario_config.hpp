@@ -1,0 +1,22 @@
+#pragma once
+// `scenarios:` section → the reference trajectory and duration of a named scenario.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/config/yaml_reader.hpp"
+#include "core/reference/reference.hpp"
+
+namespace omav::config {
+
+struct Scenario {
+  std::string name;
+  double duration_s{0.0};
+  std::unique_ptr<Reference> reference;  // built at start-up, evaluated allocation-free
+};
+
+/// Names of the scenarios in the file.
+std::vector<std::string> scenario_names(const YamlNode& root);
+Scenario parse_scenario(const YamlNode& root, const std::string& name);
+
+}  // namespace omav::config

@@ -1,0 +1,52 @@
+#pragma once
+// The 200 Hz allocation step, the same code in omav_sim and omav_fc: evaluate the wrench
+// trajectory at this tick (w(t) = w0 + ẇ (t − t0), see the NMPC issue), allocate it (eq. 6-8),
+// write the actuator command to the HAL. A non-finite wrench never reaches the HAL: the
+// previous command is repeated and the event counted. step() is noexcept and allocation-free.
+#include <cstdint>
+
+#include "core/allocation/allocator.hpp"
+#include "core/control/wrench_controller.hpp"
+#include "hal/actuator_output.hpp"
+
+namespace omav::flight {
+
+struct AllocationTickResult {
+  Wrench w_cmd;                  // the wrench allocated this tick (before saturation scaling)
+  AllocationResult alloc;        // tilt angles, rotor speeds, eq. 8 tilt rates, saturation
+  hal::ActuatorCommand cmd;      // what was written
+  hal::OutputStatus output{hal::OutputStatus::kOk};
+  double tilt_step_rate_rad_s{0.0};  // max |Δα_cmd| / period over units (demanded slew rate)
+  bool rejected{false};          // wrench invalid: previous command repeated
+};
+
+struct AllocationTaskCounters {
+  std::uint64_t ticks{0};
+  std::uint64_t saturated{0};
+  std::uint64_t rejected{0};
+  std::uint64_t output_errors{0};
+};
+
+class AllocationTask {
+ public:
+  AllocationTask(Allocator& allocator, hal::ActuatorOutput& output, double period_s) noexcept;
+
+  /// Allocate the trajectory's wrench at now and write it. armed=false sends zero speeds.
+  AllocationTickResult step(std::int64_t now_ns, const WrenchTrajectory& traj, bool armed) noexcept;
+  /// Allocate and write a wrench directly (PD failsafe inside the allocation thread).
+  AllocationTickResult step_wrench(std::int64_t now_ns, const Wrench& w, const Vec6& wdot, bool armed) noexcept;
+
+  const AllocationTaskCounters& counters() const noexcept { return n_; }
+  const hal::ActuatorCommand& last_command() const noexcept { return last_cmd_; }
+
+ private:
+  Allocator& alloc_;
+  hal::ActuatorOutput& out_;
+  double period_s_;
+  AllocationTaskCounters n_;
+  AllocationResult last_alloc_;
+  hal::ActuatorCommand last_cmd_;
+  bool has_last_{false};
+};
+
+}  // namespace omav::flight

@@ -1,0 +1,76 @@
+#include "app/flight/control_task.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace omav::flight {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) noexcept {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+bool state_is_finite(const RigidBodyState& x) noexcept {
+  return x.p_W_m.allFinite() && x.v_B_m_s.allFinite() && x.q_WB.coeffs().allFinite() &&
+         x.w_B_rad_s.allFinite() && std::abs(x.q_WB.norm() - 1.0) < 1e-3;
+}
+
+ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_hat,
+                                    WrenchTrajectory& traj) noexcept {
+  ControlTickResult r;
+  ++n_.ticks;
+  hal::StateMeasurement m;
+  if (!state_.read_latest(m)) {
+    ++n_.no_state;
+    r.status = ControllerStatus::kInvalidInput;
+    return r;
+  }
+  if (!m.valid || !state_is_finite(m.x)) {
+    ++n_.invalid_state;
+    r.status = ControllerStatus::kInvalidInput;
+    return r;
+  }
+  const double age_s = static_cast<double>(now_ns - m.stamp_ns) * 1e-9;
+  if (age_s > p_.max_state_age_s || age_s < -p_.period_s) {
+    ++n_.stale_state;
+    r.status = ControllerStatus::kInvalidInput;
+    return r;
+  }
+  last_ = m;
+  r.state_ok = true;
+
+  const double t_s = static_cast<double>(now_ns) * 1e-9;
+  ControllerInput in;
+  in.t_s = t_s;
+  in.x = m.x;
+  in.x.q_WB.normalize();
+  in.w_applied = traj.valid ? traj.at(t_s) : hover_wrench(p_.model, in.x.q_WB);
+  in.d_hat = d_hat;
+  in.ref = &ref_;
+  if (needs_reset_) {
+    ctrl_->reset(in);
+    needs_reset_ = false;
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  WrenchTrajectory next;
+  r.status = ctrl_->compute(in, next);
+  r.compute_s = seconds_since(t0);
+  const bool usable = next.valid && next.w0.stacked().allFinite() && next.wdot.allFinite() &&
+                      (r.status == ControllerStatus::kOk || r.status == ControllerStatus::kNotConverged ||
+                       r.status == ControllerStatus::kFailed);
+  if (usable) {
+    traj = next;
+  } else {
+    ++n_.unusable_outputs;
+  }
+  if (r.status != ControllerStatus::kOk) ++n_.controller_errors;
+
+  const auto t1 = std::chrono::steady_clock::now();
+  ctrl_->prepare(t_s + p_.period_s);
+  r.prepare_s = seconds_since(t1);
+  return r;
+}
+
+}  // namespace omav::flight

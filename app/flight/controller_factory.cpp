@@ -1,0 +1,54 @@
+#include "app/flight/controller_factory.hpp"
+
+#include <functional>
+#include <stdexcept>
+
+#include "app/config/pd_config.hpp"
+#include "core/control/pd_controller.hpp"
+
+namespace omav::flight {
+
+namespace {
+
+using Builder = std::function<ControllerStack(const ControllerContext&)>;
+struct Entry {
+  const char* name;
+  Builder build;
+};
+
+ControllerStack build_pd(const ControllerContext& ctx) {
+  ControllerStack s;
+  s.name = "pd";
+  s.controller = std::make_unique<PdController>(ctx.vehicle.body, config::parse_pd(ctx.root),
+                                                ctx.vehicle.limits);
+  return s;
+}
+
+// The registry, best controller first. Controllers from other folders register here.
+const std::vector<Entry>& registry() {
+  static const std::vector<Entry> entries = {
+      // (registry: nmpc-ekf, nmpc go above pd)
+      {"pd", build_pd},
+  };
+  return entries;
+}
+
+}  // namespace
+
+std::vector<std::string> controller_names() {
+  std::vector<std::string> n;
+  for (const auto& e : registry()) n.emplace_back(e.name);
+  return n;
+}
+
+std::string default_controller_name() { return registry().front().name; }
+
+ControllerStack make_controller(const std::string& name, const ControllerContext& ctx) {
+  for (const auto& e : registry())
+    if (name == e.name) return e.build(ctx);
+  std::string list;
+  for (const auto& n : controller_names()) list += (list.empty() ? "" : "|") + n;
+  throw std::invalid_argument("unknown controller '" + name + "' (expected " + list + ")");
+}
+
+}  // namespace omav::flight

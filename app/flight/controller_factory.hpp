@@ -1,0 +1,32 @@
+#pragma once
+// Builds a named controller stack (wrench controller + optional disturbance observer) from
+// the configuration, at start-up. The list of names is the CLI's `--controller` choices.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/config/vehicle_config.hpp"
+#include "core/control/disturbance_observer.hpp"
+#include "core/control/wrench_controller.hpp"
+
+namespace omav::flight {
+
+struct ControllerContext {
+  const config::YamlNode& root;          // the whole configuration file
+  const config::VehicleConfig& vehicle;  // already parsed and validated
+};
+
+struct ControllerStack {
+  std::string name;
+  std::unique_ptr<WrenchController> controller;
+  std::unique_ptr<DisturbanceObserver> observer;  // null: no disturbance estimate (zero)
+};
+
+/// Names accepted by make_controller, best first.
+std::vector<std::string> controller_names();
+/// The best controller available (what `tools/omav sim` runs).
+std::string default_controller_name();
+/// Throws ConfigError (bad config section) or std::invalid_argument (unknown name).
+ControllerStack make_controller(const std::string& name, const ControllerContext& ctx);
+
+}  // namespace omav::flight

@@ -1,0 +1,39 @@
+#pragma once
+// Lock-step simulation of a scenario with exactly the flight code the onboard binary runs:
+// plant at physics_rate_hz (1 kHz), state samples at state_rate_hz, the control step at
+// 100 Hz, the allocation step at 200 Hz holding the latest wrench trajectory. Faster than
+// real time; deterministic for a given seed.
+#include <optional>
+#include <string>
+
+#include "app/config/yaml_reader.hpp"
+#include "app/telemetry/tracking_metrics.hpp"
+
+namespace omav::simrun {
+
+struct SimOptions {
+  std::string scenario{"figure8"};
+  std::string controller;            // empty: the best available
+  bool disturbances{true};           // --disturbance default|off
+  std::optional<double> duration_s;  // override the scenario's
+  std::optional<std::uint64_t> seed; // override sim.seed
+  double control_rate_hz{100.0};
+  double allocation_rate_hz{200.0};
+  double deadline_ms{10.0};
+};
+
+struct SimRun {
+  telemetry::RunMetrics metrics;
+  telemetry::RunLog log{0};
+  int n_units{0};
+  int n_rotors{0};
+  std::uint64_t heap_allocations_in_loop{0};  // filled by callers that count (tests)
+};
+
+/// Runs the scenario. Throws config::ConfigError / std::invalid_argument on bad input.
+/// `loop_hook`, if given, is called once right before the timed loop starts and once right
+/// after it ends (tests use it to bracket an allocation counter).
+SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
+                      void (*loop_hook)(bool begin, void* ctx) = nullptr, void* hook_ctx = nullptr);
+
+}  // namespace omav::simrun

@@ -1,0 +1,130 @@
+# omav configuration: the vehicle, its controllers, the simulated plant and the scenarios.
+# Parsed once at start-up into fixed structs; every error names this file, the key and what
+# was expected. Units are in the key names.
+
+vehicle:
+  # Controller model of the rigid body (paper eq. 4-5).
+  mass_kg: 4.5
+  inertia_kg_m2: [0.10, 0.10, 0.18]      # diagonal, or three rows of three
+  gravity_m_s2: 9.81
+  # Platform geometry (allocation matrix A of eq. 6). type radial: evenly spaced arms, each
+  # with a rotor group tilting about the arm axis (the paper's hexagonal dodecacopter).
+  # type explicit: a `units:` list with position_m, tilt_axis, thrust_dir0, rotors, spin,
+  # tilt_locked, locked_angle_deg per unit.
+  geometry:
+    type: radial
+    arms: 6
+    arm_length_m: 0.3
+    first_arm_angle_deg: 0.0
+    rotors_per_unit: 2                   # coaxial pair
+    spin: [1, -1]                        # +1 counter-clockwise, -1 clockwise
+    tilt_locked: false                   # true: fixed-rotor platform, see locked_angles_deg
+    locked_angles_deg: [0, 0, 0, 0, 0, 0]
+  rotor:
+    thrust_coeff_N_s2: 1.0e-5            # thrust = k_f ω²: 10 N at 1000 rad/s
+    drag_coeff_Nm_s2: 1.6e-7             # reaction torque = k_m ω²
+    speed_min_rad_s: 0.0                 # idle speed while armed
+    speed_max_rad_s: 1000.0
+  tilt_rate_limit_rad_s: 3.0             # servo slew-rate limit
+  wrench_limits:                         # body-frame box limits (eq. 15), per axis
+    force_N: [40.0, 40.0, 90.0]
+    torque_Nm: [6.0, 6.0, 4.0]
+
+pd:
+  # Gains as closed-loop dynamics (scaled by mass and inertia): 1/s² and 1/s.
+  kp_pos_1_s2: [16.0, 16.0, 16.0]
+  kd_pos_1_s: [7.2, 7.2, 7.2]
+  kp_att_1_s2: [100.0, 100.0, 100.0]
+  kd_att_1_s: [18.0, 18.0, 18.0]
+
+sim:
+  physics_rate_hz: 1000.0
+  state_rate_hz: 200.0
+  rotor_time_constant_s: 0.02
+  servo_time_constant_s: 0.02
+  seed: 1
+  noise:                                 # 1σ sensor noise on the state input
+    position_m: 0.002
+    attitude_deg: 0.2
+    velocity_m_s: 0.02
+    rate_rad_s: 0.01
+  # `--disturbance default`: the project's standard set (results compare across the project).
+  # `--disturbance off` zeroes everything in this block (actuator dynamics and noise stay).
+  disturbance:
+    force_W_N: [1.0, -0.5, -2.0]         # constant world force
+    torque_B_Nm: [0.0, 0.0, 0.5]         # constant body torque (the paper's unmodeled yaw torque)
+    gust_std_N: 0.0                      # Ornstein-Uhlenbeck gusts in the world frame
+    gust_time_constant_s: 2.0
+    mass_scale: 1.05                     # plant mass / model mass
+    inertia_scale: 1.10                  # plant inertia / model inertia
+    thrust_coeff_scale: 1.0              # plant k_f / model k_f
+    com_offset_m: [0.0, 0.0, 0.0]        # true CoM relative to the model's
+
+# Scenarios for omav_sim --scenario NAME. type harmonic: each position axis and ZYX Euler
+# angle is offset + amplitude·sin(2π s / period), s the path phase that ramps from rest to
+# unit speed over ramp_s. type step: position then attitude steps from hover.
+scenarios:
+  figure8:                               # the paper's standard 6-DoF trajectory
+    type: harmonic
+    duration_s: 30.0
+    ramp_s: 3.0
+    position_offset_m: [0.0, 0.0, 1.0]
+    position_amplitude_m: [1.0, 0.5, 0.0]
+    position_period_s: [10.0, 5.0, 10.0]
+    euler_amplitude_rad: [0.3, 0.2, 0.2]   # yaw, pitch, roll
+    euler_period_s: [10.0, 4.0, 5.0]
+  figure8-fast:                          # half the period, twice the attitude amplitudes
+    type: harmonic
+    duration_s: 20.0
+    ramp_s: 3.0
+    position_offset_m: [0.0, 0.0, 1.0]
+    position_amplitude_m: [1.0, 0.5, 0.0]
+    position_period_s: [5.0, 2.5, 5.0]
+    euler_amplitude_rad: [0.6, 0.4, 0.4]
+    euler_period_s: [5.0, 2.0, 2.5]
+  translation:                           # pure translation at constant attitude (Fig. 9-10)
+    type: harmonic
+    duration_s: 30.0
+    ramp_s: 3.0
+    position_offset_m: [0.0, 0.0, 1.0]
+    position_amplitude_m: [1.0, 1.0, 0.0]
+    position_period_s: [10.0, 20.0, 10.0]
+    euler_amplitude_rad: [0.0, 0.0, 0.0]
+    euler_period_s: [10.0, 10.0, 10.0]
+  hover:
+    type: harmonic
+    duration_s: 10.0
+    ramp_s: 0.0
+    position_offset_m: [0.0, 0.0, 1.0]
+    position_amplitude_m: [0.0, 0.0, 0.0]
+    position_period_s: [10.0, 10.0, 10.0]
+    euler_amplitude_rad: [0.0, 0.0, 0.0]
+    euler_period_s: [10.0, 10.0, 10.0]
+  step:
+    type: step
+    duration_s: 8.0
+    start_position_m: [0.0, 0.0, 1.0]
+    position_step_time_s: 1.0
+    position_step_m: [0.5, 0.0, 0.0]
+    attitude_step_time_s: 4.0
+    attitude_step_euler_rad: [0.3, 0.0, 0.0]
+
+# Onboard runtime (omav_fc, issue 5): thread rates, real-time attributes, failsafe thresholds.
+# What the OS refuses (SCHED_FIFO without CAP_SYS_NICE/RLIMIT_RTPRIO, mlockall without
+# CAP_IPC_LOCK, affinity to a missing CPU) is reported and falls back to SCHED_OTHER.
+runtime:
+  nmpc_rate_hz: 100                      # NMPC thread (ControlTask)
+  allocation_rate_hz: 200                # allocation/output thread (AllocationTask, EKF, PD failsafe)
+  sim_rate_hz: 1000                      # --hal sim: plant stepping thread (wall clock)
+  status_rate_hz: 1                      # status line of the telemetry thread
+  lock_memory: true                      # mlockall(MCL_CURRENT | MCL_FUTURE)
+  threads:                               # SCHED_FIFO priority 1..99, cpu -1 = no affinity
+    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256}
+    sim:        {fifo: true, priority: 81, cpu: 1, prefault_stack_kib: 256}
+  failsafe:
+    stale_state_periods: 3               # state older than 3 NMPC periods (30 ms) is stale
+    nmpc_bad_cycles: 5                   # > 5 consecutive NMPC overruns/failures → PD
+    actuator_error_cycles: 10            # 10 consecutive HAL write errors → failsafe
+    actuator_disarm_cycles: 200          # 1 s of write errors → disarm
+    hold_timeout_s: 1.0                  # failsafe without a usable state → disarm after 1 s

@@ -1,0 +1,25 @@
+#pragma once
+// Interface of a disturbance observer (paper section III-C) as the flight stack drives it:
+// predict() at the allocation rate with the wrench actually commanded (eq. 18's input),
+// update() whenever a new pose/twist sample arrives (eq. 19), estimate() read by the
+// controller each control tick (eq. 11: Δf_k = Δf̂(t), Δτ_k = Δτ̂(t)).
+// All calls are noexcept, allocation-free and real-time safe.
+#include "core/model/rigid_body.hpp"
+
+namespace omav {
+
+class DisturbanceObserver {
+ public:
+  virtual ~DisturbanceObserver() = default;
+  /// Propagate by dt with the commanded body wrench.
+  virtual void predict(const Wrench& w_cmd, double dt_s) noexcept = 0;
+  /// Fuse a pose + twist sample; returns false if it was rejected (gate, NaN).
+  virtual bool update(const RigidBodyState& z) noexcept = 0;
+  /// Current estimate: Δf in the world frame, Δτ in the body frame.
+  virtual Disturbance estimate() const noexcept = 0;
+  /// Re-initialise around a state (disturbance estimate to zero).
+  virtual void reset(const RigidBodyState& x) noexcept = 0;
+  virtual const char* name() const noexcept = 0;
+};
+
+}  // namespace omav
