@@ -1,0 +1,107 @@
+#pragma once
+// Stage-wise optimal-control QP (OCP-QP) with box constraints, the problem class the NMPC's
+// real-time iteration produces (Frison & Diehl, "HPIPM", IFAC 2020, eq. 1):
+//
+//   min  Σ_{k=0}^{N-1} ½[x_k;u_k]ᵀ[Q_k S_kᵀ; S_k R_k][x_k;u_k] + q_kᵀx_k + r_kᵀu_k
+//        + ½ x_Nᵀ Q_N x_N + q_Nᵀ x_N
+//   s.t. x_{k+1} = A_k x_k + B_k u_k + b_k,   x_0 = x̂_0 (fixed),
+//        u_lb_k ≤ u_k ≤ u_ub_k (k < N),  x_lb_k ≤ x_k ≤ x_ub_k (1 ≤ k ≤ N).
+// An infinite bound means "unbounded" for that component. All storage is fixed-size.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <limits>
+
+namespace omav::qp {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+template <int NX, int NU, int N>
+struct OcpQp {
+  static_assert(NX > 0 && NU > 0 && N > 0, "OCP-QP sizes must be positive");
+  using MatXX = Eigen::Matrix<double, NX, NX>;
+  using MatXU = Eigen::Matrix<double, NX, NU>;
+  using MatUX = Eigen::Matrix<double, NU, NX>;
+  using MatUU = Eigen::Matrix<double, NU, NU>;
+  using VecX = Eigen::Matrix<double, NX, 1>;
+  using VecU = Eigen::Matrix<double, NU, 1>;
+
+  std::array<MatXX, N> A;
+  std::array<MatXU, N> B;
+  std::array<VecX, N> b;
+  std::array<MatXX, N + 1> Q;  // Q[0] is unused (x_0 is fixed) but kept for uniform indexing
+  std::array<MatUX, N> S;
+  std::array<MatUU, N> R;
+  std::array<VecX, N + 1> q;
+  std::array<VecU, N> r;
+  std::array<VecX, N + 1> x_lb, x_ub;  // [0] unused
+  std::array<VecU, N> u_lb, u_ub;
+  VecX x0;
+
+  /// Zero cost and dynamics, no bounds. Not real-time (touches ~all memory once).
+  void set_zero() noexcept {
+    for (int k = 0; k < N; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      A[i].setZero(); B[i].setZero(); b[i].setZero(); S[i].setZero(); R[i].setZero();
+      r[i].setZero(); u_lb[i].setConstant(-kInf); u_ub[i].setConstant(kInf);
+    }
+    for (int k = 0; k <= N; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      Q[i].setZero(); q[i].setZero(); x_lb[i].setConstant(-kInf); x_ub[i].setConstant(kInf);
+    }
+    x0.setZero();
+  }
+};
+
+/// Primal-dual iterate, kept between solves for warm starting. Bound slacks/multipliers are
+/// stored per stage on z_k = [u_k; x_k] (u part unused at k = N, x part unused at k = 0).
+template <int NX, int NU, int N>
+struct OcpQpSolution {
+  static constexpr int NZ = NX + NU;
+  using VecX = Eigen::Matrix<double, NX, 1>;
+  using VecU = Eigen::Matrix<double, NU, 1>;
+  using VecZ = Eigen::Matrix<double, NZ, 1>;
+  std::array<VecX, N + 1> x;
+  std::array<VecU, N> u;
+  std::array<VecX, N> pi;            // multiplier of x_{k+1} = A_k x_k + B_k u_k + b_k
+  std::array<VecZ, N + 1> lam_lb, lam_ub, s_lb, s_ub;
+  bool valid{false};                 // holds an iterate usable for warm start
+};
+
+enum class QpStatus : std::uint8_t {
+  kSolved = 0,        // all KKT residuals below tolerance
+  kMaxIterations,     // iteration limit reached; iterate is the last one
+  kNumericalFailure,  // NaN/Inf or a non-positive-definite reduced Hessian
+};
+
+inline const char* to_string(QpStatus s) noexcept {
+  switch (s) {
+    case QpStatus::kSolved: return "solved";
+    case QpStatus::kMaxIterations: return "max_iterations";
+    case QpStatus::kNumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+struct QpOptions {
+  int max_iterations{30};
+  double tol_stationarity{1e-8};    // ∞-norm of ∇ₓL
+  double tol_equality{1e-8};        // ∞-norm of dynamics and bound (z − lb − s) residuals
+  double tol_complementarity{1e-8}; // max over bounds of s·λ
+  double step_fraction{0.995};      // fraction-to-boundary τ
+  double warm_start_min{1e-4};      // warm start: slacks and multipliers pushed to ≥ this
+};
+
+struct QpInfo {
+  QpStatus status{QpStatus::kNumericalFailure};
+  int iterations{0};
+  double res_stationarity{0.0};
+  double res_equality{0.0};
+  double res_complementarity{0.0};
+  double kkt_residual() const noexcept {
+    double m = res_stationarity > res_equality ? res_stationarity : res_equality;
+    return m > res_complementarity ? m : res_complementarity;
+  }
+};
+
+}  // namespace omav::qp

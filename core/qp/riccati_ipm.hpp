@@ -1,0 +1,345 @@
+#pragma once
+// Primal-dual interior-point solver for the box-constrained OCP-QP of core/qp/ocp_qp.hpp.
+// Method (learned from Frison & Diehl, "HPIPM: a high-performance quadratic programming
+// framework for model predictive control", IFAC 2020, and Rao, Wright & Rawlings,
+// "Application of interior-point methods to MPC", JOTA 1998):
+//  * Mehrotra predictor-corrector on the KKT conditions of the QP, one step length;
+//  * the slacks and multipliers of the boxes are eliminated, leaving a diagonal barrier
+//    Hessian D = λ_l/s_l + λ_u/s_u on each stage; the remaining equality-constrained LQ
+//    problem is solved by a backward Riccati recursion (factorisation once per iteration,
+//    reused by predictor and corrector) and a forward substitution, O(N·(NX+NU)³);
+//  * x_0 is fixed and eliminated (dx_0 = 0).
+// Everything is fixed-size: the solver object holds all workspace, solve() never allocates.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cmath>
+
+#include "core/qp/ocp_qp.hpp"
+
+namespace omav::qp {
+
+enum class WarmStart : std::uint8_t {
+  kCold,        // start from zero primal, unit slacks/multipliers
+  kPrimalDual,  // start from `sol` (x, u, π, λ); slacks recomputed from the primal
+};
+
+template <int NX, int NU, int N>
+class RiccatiIpm {
+ public:
+  static constexpr int NZ = NX + NU;
+  using Qp = OcpQp<NX, NU, N>;
+  using Solution = OcpQpSolution<NX, NU, N>;
+  using MatXX = typename Qp::MatXX;
+  using MatXU = typename Qp::MatXU;
+  using MatUX = typename Qp::MatUX;
+  using MatUU = typename Qp::MatUU;
+  using VecX = typename Qp::VecX;
+  using VecU = typename Qp::VecU;
+  using VecZ = Eigen::Matrix<double, NZ, 1>;
+
+  explicit RiccatiIpm(const QpOptions& opt = {}) noexcept : opt_(opt) {}
+  void set_options(const QpOptions& opt) noexcept { opt_ = opt; }
+  const QpOptions& options() const noexcept { return opt_; }
+
+  /// Solve `qp`, writing the iterate to `sol`. Real-time safe: noexcept, no allocation, no
+  /// blocking; cost bounded by options().max_iterations Riccati factorisations.
+  QpInfo solve(const Qp& qp, Solution& sol, WarmStart ws) noexcept {
+    QpInfo info;
+    init_bounds(qp);
+    initialise(qp, sol, ws == WarmStart::kPrimalDual && sol.valid);
+    for (int it = 0;; ++it) {
+      const double mu = residuals(qp, sol, info);
+      info.iterations = it;
+      if (!std::isfinite(mu) || !std::isfinite(info.res_stationarity) ||
+          !std::isfinite(info.res_equality)) {
+        info.status = QpStatus::kNumericalFailure;
+        sol.valid = false;
+        return info;
+      }
+      if (info.res_stationarity <= opt_.tol_stationarity && info.res_equality <= opt_.tol_equality &&
+          info.res_complementarity <= opt_.tol_complementarity) {
+        info.status = QpStatus::kSolved;
+        sol.valid = true;
+        return info;
+      }
+      if (it >= opt_.max_iterations) {
+        info.status = QpStatus::kMaxIterations;
+        sol.valid = true;
+        return info;
+      }
+      if (!factorise(qp, sol)) {
+        info.status = QpStatus::kNumericalFailure;
+        sol.valid = false;
+        return info;
+      }
+      // Predictor (affine scaling): target s·λ = 0.
+      for (int k = 0; k <= N; ++k) {
+        const auto i = idx(k);
+        rc_l_[i] = sol.s_lb[i].cwiseProduct(sol.lam_lb[i]);
+        rc_u_[i] = sol.s_ub[i].cwiseProduct(sol.lam_ub[i]);
+      }
+      newton_direction(qp, sol);
+      const double a_aff = std::fmin(1.0, max_step(sol));
+      double mu_aff = 0.0;
+      for (int k = 0; k <= N; ++k) {
+        const auto i = idx(k);
+        mu_aff += (sol.s_lb[i] + a_aff * ds_l_[i]).dot(sol.lam_lb[i] + a_aff * dl_l_[i]);
+        mu_aff += (sol.s_ub[i] + a_aff * ds_u_[i]).dot(sol.lam_ub[i] + a_aff * dl_u_[i]);
+      }
+      mu_aff = n_bounds_ > 0 ? mu_aff / n_bounds_ : 0.0;
+      const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
+      // Centring target σμ, σ = (μ_aff/μ)³ (Mehrotra); floored at a tenth of the
+      // complementarity tolerance so that s·λ is not driven far below what is asked for,
+      // which would make D = λ/s needlessly ill-conditioned.
+      const double sigma_mu = std::fmax(ratio * ratio * ratio * mu, 0.1 * opt_.tol_complementarity);
+      // Corrector: s·λ + Δs_aff·Δλ_aff − σμ (masked components stay zero).
+      for (int k = 0; k <= N; ++k) {
+        const auto i = idx(k);
+        rc_l_[i] += (ds_l_[i].cwiseProduct(dl_l_[i]) - sigma_mu * m_l_[i]).cwiseProduct(m_l_[i]);
+        rc_u_[i] += (ds_u_[i].cwiseProduct(dl_u_[i]) - sigma_mu * m_u_[i]).cwiseProduct(m_u_[i]);
+      }
+      newton_direction(qp, sol);
+      double alpha = opt_.step_fraction * max_step(sol);
+      if (alpha > 1.0) alpha = 1.0;
+      take_step(sol, alpha);
+    }
+  }
+
+ private:
+  static constexpr std::size_t idx(int k) noexcept { return static_cast<std::size_t>(k); }
+
+  // Bound vectors on z_k = [u_k; x_k] with 0/1 masks for finite bounds.
+  void init_bounds(const Qp& qp) noexcept {
+    n_bounds_ = 0;
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      VecZ lb, ub;
+      if (k < N) { lb.template head<NU>() = qp.u_lb[i]; ub.template head<NU>() = qp.u_ub[i]; }
+      else { lb.template head<NU>().setConstant(-kInf); ub.template head<NU>().setConstant(kInf); }
+      if (k > 0) { lb.template tail<NX>() = qp.x_lb[i]; ub.template tail<NX>() = qp.x_ub[i]; }
+      else { lb.template tail<NX>().setConstant(-kInf); ub.template tail<NX>().setConstant(kInf); }
+      for (int j = 0; j < NZ; ++j) {
+        const bool fl = std::isfinite(lb(j));
+        const bool fu = std::isfinite(ub(j));
+        m_l_[i](j) = fl ? 1.0 : 0.0;
+        m_u_[i](j) = fu ? 1.0 : 0.0;
+        lb_[i](j) = fl ? lb(j) : 0.0;
+        ub_[i](j) = fu ? ub(j) : 0.0;
+        n_bounds_ += (fl ? 1 : 0) + (fu ? 1 : 0);
+      }
+    }
+  }
+
+  VecZ z_of(const Solution& sol, int k) const noexcept {
+    VecZ z;
+    if (k < N) z.template head<NU>() = sol.u[idx(k)]; else z.template head<NU>().setZero();
+    z.template tail<NX>() = sol.x[idx(k)];
+    return z;
+  }
+
+  void initialise(const Qp& qp, Solution& sol, bool warm) noexcept {
+    if (!warm) {
+      for (int k = 0; k < N; ++k) { sol.u[idx(k)].setZero(); sol.pi[idx(k)].setZero(); }
+      for (int k = 0; k <= N; ++k) sol.x[idx(k)].setZero();
+    }
+    sol.x[0] = qp.x0;
+    const double thr = warm ? opt_.warm_start_min : 1.0;
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      const VecZ z = z_of(sol, k);
+      for (int j = 0; j < NZ; ++j) {
+        if (m_l_[i](j) > 0.0) {
+          const double s = z(j) - lb_[i](j);
+          sol.s_lb[i](j) = s > thr ? s : thr;
+          const double l = warm ? sol.lam_lb[i](j) : 1.0;
+          sol.lam_lb[i](j) = l > thr ? l : thr;
+        } else {
+          sol.s_lb[i](j) = 1.0;
+          sol.lam_lb[i](j) = 0.0;
+        }
+        if (m_u_[i](j) > 0.0) {
+          const double s = ub_[i](j) - z(j);
+          sol.s_ub[i](j) = s > thr ? s : thr;
+          const double l = warm ? sol.lam_ub[i](j) : 1.0;
+          sol.lam_ub[i](j) = l > thr ? l : thr;
+        } else {
+          sol.s_ub[i](j) = 1.0;
+          sol.lam_ub[i](j) = 0.0;
+        }
+      }
+    }
+  }
+
+  // KKT residuals of the current iterate; returns μ = mean s·λ.
+  double residuals(const Qp& qp, const Solution& sol, QpInfo& info) noexcept {
+    double rs = 0.0, re = 0.0, comp = 0.0, cmax = 0.0;
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      VecZ g;
+      if (k < N) {
+        g.template head<NU>() = qp.R[i] * sol.u[i] + qp.S[i] * sol.x[i] + qp.r[i] +
+                                qp.B[i].transpose() * sol.pi[i];
+        dyn_[i] = qp.A[i] * sol.x[i] + qp.B[i] * sol.u[i] + qp.b[i] - sol.x[i + 1];
+        re = std::fmax(re, dyn_[i].template lpNorm<Eigen::Infinity>());
+      } else {
+        g.template head<NU>().setZero();
+      }
+      if (k > 0) {
+        VecX gx = qp.Q[i] * sol.x[i] + qp.q[i] - sol.pi[i - 1];
+        if (k < N) gx.noalias() += qp.S[i].transpose() * sol.u[i] + qp.A[i].transpose() * sol.pi[i];
+        g.template tail<NX>() = gx;
+      } else {
+        g.template tail<NX>().setZero();
+      }
+      g += sol.lam_ub[i] - sol.lam_lb[i];
+      rg_[i] = g;
+      rs = std::fmax(rs, g.template lpNorm<Eigen::Infinity>());
+      const VecZ z = z_of(sol, k);
+      rl_[i] = (z - lb_[i] - sol.s_lb[i]).cwiseProduct(m_l_[i]);
+      ru_[i] = (ub_[i] - z - sol.s_ub[i]).cwiseProduct(m_u_[i]);
+      re = std::fmax(re, rl_[i].template lpNorm<Eigen::Infinity>());
+      re = std::fmax(re, ru_[i].template lpNorm<Eigen::Infinity>());
+      comp += sol.s_lb[i].dot(sol.lam_lb[i]) + sol.s_ub[i].dot(sol.lam_ub[i]);
+      cmax = std::fmax(cmax, sol.s_lb[i].cwiseProduct(sol.lam_lb[i]).maxCoeff());
+      cmax = std::fmax(cmax, sol.s_ub[i].cwiseProduct(sol.lam_ub[i]).maxCoeff());
+    }
+    const double mu = n_bounds_ > 0 ? comp / n_bounds_ : 0.0;
+    info.res_stationarity = rs;
+    info.res_equality = re;
+    info.res_complementarity = cmax;
+    return mu;
+  }
+
+  // Backward Riccati factorisation of the LQ problem with Hessian H + D.
+  bool factorise(const Qp& qp, const Solution& sol) noexcept {
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      D_[i] = sol.lam_lb[i].cwiseQuotient(sol.s_lb[i]) + sol.lam_ub[i].cwiseQuotient(sol.s_ub[i]);
+    }
+    P_[idx(N)] = qp.Q[idx(N)];
+    P_[idx(N)].diagonal() += D_[idx(N)].template tail<NX>();
+    for (int k = N - 1; k >= 0; --k) {
+      const auto i = idx(k);
+      const MatXX& Pn = P_[i + 1];
+      PB_.noalias() = Pn * qp.B[i];
+      MatUU Rb = qp.R[i];
+      Rb.noalias() += qp.B[i].transpose() * PB_;
+      Rb.diagonal() += D_[i].template head<NU>();
+      chol_[i].compute(Rb);
+      if (chol_[i].info() != Eigen::Success) return false;
+      if (k == 0) break;  // dx_0 = 0: stage 0 needs only the input block
+      PA_.noalias() = Pn * qp.A[i];
+      MatUX Sb = qp.S[i];
+      Sb.noalias() += qp.B[i].transpose() * PA_;
+      K_[i] = -chol_[i].solve(Sb);
+      MatXX& P = P_[i];
+      P = qp.Q[i];
+      P.noalias() += qp.A[i].transpose() * PA_;
+      P.noalias() += Sb.transpose() * K_[i];
+      P.diagonal() += D_[i].template tail<NX>();
+      P = 0.5 * (P + P.transpose()).eval();
+    }
+    return true;
+  }
+
+  // Solve the Newton system for the current rc_l_/rc_u_ (complementarity right-hand sides)
+  // with the factorisation from factorise(); fills dx/du/dpi and ds/dλ.
+  void newton_direction(const Qp& qp, const Solution& sol) noexcept {
+    // Modified gradient g̃ = r_g + (r_cl + λ_l r_l)/s_l − (r_cu + λ_u r_u)/s_u.
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      gt_[i] = rg_[i] + (rc_l_[i] + sol.lam_lb[i].cwiseProduct(rl_[i])).cwiseQuotient(sol.s_lb[i]) -
+               (rc_u_[i] + sol.lam_ub[i].cwiseProduct(ru_[i])).cwiseQuotient(sol.s_ub[i]);
+    }
+    p_[idx(N)] = gt_[idx(N)].template tail<NX>();
+    for (int k = N - 1; k >= 0; --k) {
+      const auto i = idx(k);
+      VecX t = p_[i + 1];
+      t.noalias() += P_[i + 1] * dyn_[i];
+      VecU ru = gt_[i].template head<NU>();
+      ru.noalias() += qp.B[i].transpose() * t;
+      kff_[i] = -chol_[i].solve(ru);
+      if (k == 0) break;
+      VecX p = gt_[i].template tail<NX>();
+      p.noalias() += qp.A[i].transpose() * t;
+      p.noalias() += K_[i].transpose() * ru;
+      p_[i] = p;
+    }
+    dx_[0].setZero();
+    for (int k = 0; k < N; ++k) {
+      const auto i = idx(k);
+      du_[i] = kff_[i];
+      if (k > 0) du_[i].noalias() += K_[i] * dx_[i];
+      VecX xn = dyn_[i];
+      xn.noalias() += qp.A[i] * dx_[i];
+      xn.noalias() += qp.B[i] * du_[i];
+      dx_[i + 1] = xn;
+      dpi_[i] = p_[i + 1];
+      dpi_[i].noalias() += P_[i + 1] * dx_[i + 1];
+    }
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      VecZ dz;
+      if (k < N) dz.template head<NU>() = du_[i]; else dz.template head<NU>().setZero();
+      dz.template tail<NX>() = dx_[i];
+      ds_l_[i] = (dz + rl_[i]).cwiseProduct(m_l_[i]);
+      ds_u_[i] = (ru_[i] - dz).cwiseProduct(m_u_[i]);
+      dl_l_[i] = -(rc_l_[i] + sol.lam_lb[i].cwiseProduct(ds_l_[i])).cwiseQuotient(sol.s_lb[i]);
+      dl_u_[i] = -(rc_u_[i] + sol.lam_ub[i].cwiseProduct(ds_u_[i])).cwiseQuotient(sol.s_ub[i]);
+    }
+  }
+
+  // Largest α keeping s + α ds ≥ 0 and λ + α dλ ≥ 0 (capped at 1e3).
+  double max_step(const Solution& sol) const noexcept {
+    double a = 1e3;
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      for (int j = 0; j < NZ; ++j) {
+        if (ds_l_[i](j) < 0.0) a = std::fmin(a, -sol.s_lb[i](j) / ds_l_[i](j));
+        if (dl_l_[i](j) < 0.0) a = std::fmin(a, -sol.lam_lb[i](j) / dl_l_[i](j));
+        if (ds_u_[i](j) < 0.0) a = std::fmin(a, -sol.s_ub[i](j) / ds_u_[i](j));
+        if (dl_u_[i](j) < 0.0) a = std::fmin(a, -sol.lam_ub[i](j) / dl_u_[i](j));
+      }
+    }
+    return a;
+  }
+
+  void take_step(Solution& sol, double a) const noexcept {
+    for (int k = 0; k < N; ++k) {
+      const auto i = idx(k);
+      sol.u[i] += a * du_[i];
+      sol.x[i + 1] += a * dx_[i + 1];
+      sol.pi[i] += a * dpi_[i];
+    }
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      sol.s_lb[i] += a * ds_l_[i];
+      sol.s_ub[i] += a * ds_u_[i];
+      sol.lam_lb[i] += a * dl_l_[i];
+      sol.lam_ub[i] += a * dl_u_[i];
+    }
+  }
+
+  QpOptions opt_;
+  int n_bounds_{0};
+  // Bounds and masks on z_k = [u_k; x_k].
+  std::array<VecZ, N + 1> lb_, ub_, m_l_, m_u_;
+  // Residuals.
+  std::array<VecZ, N + 1> rg_, rl_, ru_, rc_l_, rc_u_, gt_, D_;
+  std::array<VecX, N> dyn_;
+  // Riccati factorisation.
+  std::array<MatXX, N + 1> P_;
+  std::array<MatUX, N> K_;
+  std::array<Eigen::LLT<MatUU>, N> chol_;
+  MatXX PA_;
+  MatXU PB_;
+  std::array<VecX, N + 1> p_;
+  std::array<VecU, N> kff_;
+  // Search direction.
+  std::array<VecX, N + 1> dx_;
+  std::array<VecU, N> du_;
+  std::array<VecX, N> dpi_;
+  std::array<VecZ, N + 1> ds_l_, ds_u_, dl_l_, dl_u_;
+};
+
+}  // namespace omav::qp
