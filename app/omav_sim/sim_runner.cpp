@@ -136,6 +136,7 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   telemetry::RunMetrics& m = run.metrics;
   m.scenario = opt.scenario;
   m.controller = cname;
+  m.disturbance = opt.disturbances ? "default" : "off";
   m.tilt_rate_limit_rad_s = vehicle.geometry.tilt_rate_limit_rad_s;
   telemetry::compute_tracking(run.log, run.n_units, m);
   m.compute_ms = telemetry::percentiles(compute_ms);

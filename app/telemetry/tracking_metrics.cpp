@@ -88,6 +88,7 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   json j;
   j["scenario"] = m.scenario;
   j["controller"] = m.controller;
+  j["disturbance"] = m.disturbance;
   j["position_rmse_m"] = pos(&AxisStats::rmse);
   j["attitude_rmse_deg"] = att(&AxisStats::rmse);
   j["position_median_abs_m"] = pos(&AxisStats::median_abs);

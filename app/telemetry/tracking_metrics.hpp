@@ -27,6 +27,7 @@ Percentiles percentiles(std::vector<double> v);
 
 struct RunMetrics {
   std::string scenario, controller;
+  std::string disturbance{"default"};   // default|off
   AxisStats position[3];   // x y z [m]
   AxisStats attitude[3];   // yaw pitch roll [deg]
   double max_tilt_rate_rad_s{0.0};        // demanded (commanded) tilt slew rate

@@ -1,0 +1,193 @@
+#include "app/config/vehicle_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include "app/config/pd_config.hpp"
+#include "app/config/scenario_config.hpp"
+#include "app/config/sim_config.hpp"
+
+namespace omav::config {
+namespace {
+
+const std::string kShipped = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
+
+std::string shipped_text() {
+  std::ifstream f(kShipped);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// Replace the first line matching `pattern` (a regex on one line) with `line`.
+std::string edit(const std::string& text, const std::string& pattern, const std::string& line) {
+  std::regex re(pattern);
+  std::string out;
+  std::istringstream in(text);
+  std::string l;
+  bool done = false;
+  while (std::getline(in, l)) {
+    if (!done && std::regex_search(l, re)) {
+      out += line + "\n";
+      done = true;
+    } else {
+      out += l + "\n";
+    }
+  }
+  EXPECT_TRUE(done) << "pattern not found: " << pattern;
+  return out;
+}
+
+// Expects a ConfigError naming the file, the key and (a fragment of) what was expected.
+void expect_error(const std::string& text, const std::string& key, const std::string& expected) {
+  const YamlNode root = YamlNode::load_string(text, "test.yaml");
+  try {
+    const VehicleConfig v = parse_vehicle(root);
+    parse_pd(root);
+    parse_sim(root, v, true);
+    for (const auto& n : scenario_names(root)) parse_scenario(root, n);
+    FAIL() << "no error for " << key;
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(e.file(), "test.yaml");
+    EXPECT_EQ(e.key(), key) << msg;
+    EXPECT_NE(msg.find(expected), std::string::npos) << msg;
+    EXPECT_EQ(msg.rfind("test.yaml: " + key + ": expected ", 0), 0u) << msg;
+  }
+}
+
+TEST(VehicleConfig, ShippedConfigParsesIntoThePapersVehicle) {
+  const YamlNode root = YamlNode::load_file(kShipped);
+  const VehicleConfig v = parse_vehicle(root);
+  EXPECT_DOUBLE_EQ(v.body.mass_kg, 4.5);
+  EXPECT_EQ(v.geometry.n_units, 6);
+  EXPECT_EQ(v.geometry.n_rotors(), 12);
+  EXPECT_NEAR((v.geometry.units[1].position_B_m - Vec3(0.15, 0.3 * std::sqrt(3.0) / 2, 0)).norm(), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(v.geometry.tilt_rate_limit_rad_s, 3.0);
+  EXPECT_NO_THROW(parse_pd(root));
+  const sim::PlantParams p = parse_sim(root, v, true);
+  EXPECT_DOUBLE_EQ(p.mismatch.mass_scale, 1.05);
+  EXPECT_DOUBLE_EQ(p.torque_disturbance_B_Nm.z(), 0.5);
+  const sim::PlantParams off = parse_sim(root, v, false);
+  EXPECT_DOUBLE_EQ(off.mismatch.mass_scale, 1.0);
+  EXPECT_DOUBLE_EQ(off.torque_disturbance_B_Nm.norm(), 0.0);
+  EXPECT_DOUBLE_EQ(off.noise.position_m, 0.002);  // noise stays with --disturbance off
+  for (const char* s : {"figure8", "figure8-fast", "translation", "hover", "step"})
+    EXPECT_NO_THROW(parse_scenario(root, s)) << s;
+}
+
+TEST(VehicleConfig, MissingKeyIsNamed) {
+  expect_error(edit(shipped_text(), "^  mass_kg:", ""), "vehicle.mass_kg", "a value (key is missing)");
+}
+
+TEST(VehicleConfig, WrongTypeIsNamed) {
+  expect_error(edit(shipped_text(), "^  mass_kg:", "  mass_kg: heavy"), "vehicle.mass_kg", "a finite number");
+}
+
+TEST(VehicleConfig, NonPositiveMassIsRefused) {
+  expect_error(edit(shipped_text(), "^  mass_kg:", "  mass_kg: -1"), "vehicle.mass_kg", "a positive number");
+}
+
+TEST(VehicleConfig, InertiaNotPositiveDefiniteIsRefused) {
+  expect_error(edit(shipped_text(), "^  inertia_kg_m2:", "  inertia_kg_m2: [0.1, 0.0, 0.18]"),
+               "vehicle.inertia_kg_m2", "positive-definite");
+}
+
+TEST(VehicleConfig, AsymmetricInertiaIsRefused) {
+  expect_error(edit(shipped_text(), "^  inertia_kg_m2:",
+                    "  inertia_kg_m2: [[0.1, 0.01, 0], [0, 0.1, 0], [0, 0, 0.18]]"),
+               "vehicle.inertia_kg_m2", "symmetric");
+}
+
+TEST(VehicleConfig, RankDeficientGeometryIsRefused) {
+  // Locked vertical rotors: no lateral force, rank(A) = 4.
+  expect_error(edit(shipped_text(), "^    tilt_locked:", "    tilt_locked: true"), "vehicle.geometry", "rank 6");
+}
+
+TEST(VehicleConfig, MinAboveMaxIsRefused) {
+  expect_error(edit(shipped_text(), "^    speed_min_rad_s:", "    speed_min_rad_s: 2000.0"),
+               "vehicle.rotor.speed_min_rad_s", "<= speed_max_rad_s");
+}
+
+TEST(VehicleConfig, WrongListLengthIsNamed) {
+  expect_error(edit(shipped_text(), "^    force_N:", "    force_N: [40.0, 40.0]"),
+               "vehicle.wrench_limits.force_N", "a list of 3 numbers");
+}
+
+TEST(VehicleConfig, UnknownGeometryTypeIsNamed) {
+  expect_error(edit(shipped_text(), "^    type: radial", "    type: octagon"), "vehicle.geometry.type",
+               "one of radial|explicit");
+}
+
+TEST(VehicleConfig, BadSpinIsNamed) {
+  expect_error(edit(shipped_text(), "^    spin:", "    spin: [1, 2]"), "vehicle.geometry.spin[1]", "+1 or -1");
+}
+
+TEST(VehicleConfig, NegativeNoiseIsRefused) {
+  expect_error(edit(shipped_text(), "^    position_m: 0.002", "    position_m: -0.002"),
+               "sim.noise.position_m", "a non-negative number");
+}
+
+TEST(VehicleConfig, NegativePdGainIsRefused) {
+  expect_error(edit(shipped_text(), "^  kp_pos_1_s2:", "  kp_pos_1_s2: [16.0, -1.0, 16.0]"),
+               "pd.kp_pos_1_s2[1]", "a number >= 0");
+}
+
+TEST(VehicleConfig, UnknownScenarioListsTheKnownOnes) {
+  const YamlNode root = YamlNode::load_file(kShipped);
+  try {
+    parse_scenario(root, "loop");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "scenarios.loop");
+    EXPECT_NE(std::string(e.what()).find("figure8"), std::string::npos);
+  }
+}
+
+TEST(VehicleConfig, SyntaxErrorNamesTheFile) {
+  const std::string path = std::string(OMAV_BINARY_DIR) + "/bad_syntax.yaml";
+  std::ofstream(path) << "vehicle: [1, 2\n";
+  try {
+    YamlNode::load_file(path);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(std::string(e.what()).find("valid YAML"), std::string::npos);
+  }
+}
+
+TEST(VehicleConfig, MissingFileIsNamed) {
+  try {
+    YamlNode::load_file("/nonexistent/omav.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), "/nonexistent/omav.yaml");
+  }
+}
+
+TEST(VehicleConfig, ExplicitFixedRotorGeometryIsExpressible) {
+  // A fixed-rotor hexacopter with rotors canted ±30° about their arms, written out unit by unit.
+  std::string units = "  geometry:\n    type: explicit\n    units:\n";
+  for (int i = 0; i < 6; ++i) {
+    const double az = M_PI / 3 * i;
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "      - {position_m: [%.6f, %.6f, 0], tilt_axis: [%.6f, %.6f, 0], thrust_dir0: [0, 0, 1],"
+                  " rotors: 1, spin: [%d], tilt_locked: true, locked_angle_deg: %d}\n",
+                  0.3 * std::cos(az), 0.3 * std::sin(az), std::cos(az), std::sin(az), i % 2 ? -1 : 1,
+                  i % 2 ? -30 : 30);
+    units += buf;
+  }
+  std::string text = shipped_text();
+  const auto a = text.find("  geometry:");
+  const auto b = text.find("  rotor:");
+  text = text.substr(0, a) + units + text.substr(b);
+  text = edit(text, "^    speed_max_rad_s:", "    speed_max_rad_s: 1400.0");
+  const VehicleConfig v = parse_vehicle(YamlNode::load_string(text, "fixed.yaml"));
+  EXPECT_EQ(v.geometry.n_units, 6);
+  EXPECT_TRUE(v.geometry.units[3].tilt_locked);
+  EXPECT_NEAR(v.geometry.units[3].locked_angle_rad, -M_PI / 6, 1e-12);
+}
+
+}  // namespace
+}  // namespace omav::config
