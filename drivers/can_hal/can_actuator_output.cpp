@@ -1,0 +1,119 @@
+#include "drivers/can_hal/can_actuator_output.hpp"
+
+#include <cmath>
+
+#include "drivers/dronecan/messages.hpp"
+
+namespace omav::drivers::can_hal {
+
+namespace dc = omav::drivers::dronecan;
+namespace {
+constexpr auto kRelaxed = std::memory_order_relaxed;
+}
+
+CanActuatorOutput::CanActuatorOutput(const CanActuatorParams& p, FrameSink& sink, const hal::Clock& clock,
+                                     ActuatorTelemetry* telemetry) noexcept
+    : p_(p), sink_(sink), clock_(clock), telemetry_(telemetry) {}
+
+int CanActuatorOutput::raw_for_speed(double w) const noexcept {
+  if (!(w > 0.0)) return 0;
+  double x = (w - p_.speed_min_rad_s) / (p_.speed_max_rad_s - p_.speed_min_rad_s);
+  x = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
+  return static_cast<int>(std::lround(p_.raw_min + x * (p_.raw_max - p_.raw_min)));
+}
+
+double CanActuatorOutput::speed_for_raw(int raw) const noexcept {
+  if (raw == 0) return 0.0;
+  const double x = static_cast<double>(raw - p_.raw_min) / (p_.raw_max - p_.raw_min);
+  return p_.speed_min_rad_s + x * (p_.speed_max_rad_s - p_.speed_min_rad_s);
+}
+
+CanActuatorOutput::SendResult CanActuatorOutput::send_transfer(const dc::DataType& t, std::uint8_t prio,
+                                                               dc::TransferIdCounter& tid,
+                                                               const std::uint8_t* payload, std::size_t n,
+                                                               std::int64_t stamp_ns) noexcept {
+  dc::CanFrame frames[dc::kMaxFramesPerTransfer];
+  const std::size_t k = dc::make_frames({&t, prio, p_.node_id, tid.next()}, payload, n, stamp_ns, frames,
+                                        dc::kMaxFramesPerTransfer);
+  for (std::size_t i = 0; i < k; ++i) {
+    const TxResult r = sink_.send(frames[i]);
+    if (r != TxResult::kSent) {  // drop the rest of this transfer
+      counters_.transfers_dropped.fetch_add(1, kRelaxed);
+      return r == TxResult::kQueueFull ? SendResult::kFull : SendResult::kDown;
+    }
+    counters_.frames_sent.fetch_add(1, kRelaxed);
+  }
+  if (k == 0) {
+    counters_.transfers_dropped.fetch_add(1, kRelaxed);
+    return SendResult::kDown;
+  }
+  counters_.transfers_sent.fetch_add(1, kRelaxed);
+  return SendResult::kOk;
+}
+
+void CanActuatorOutput::maybe_send_node_status(std::int64_t now_ns, bool healthy) noexcept {
+  if (now_ns < next_status_ns_) return;
+  next_status_ns_ = now_ns + static_cast<std::int64_t>(p_.node_status_period_s * 1e9);
+  dc::NodeStatus s;
+  s.uptime_sec = static_cast<std::uint32_t>((now_ns - start_ns_) / 1'000'000'000);
+  s.health = static_cast<std::uint8_t>(healthy ? dc::NodeHealth::kOk : dc::NodeHealth::kWarning);
+  s.mode = static_cast<std::uint8_t>(dc::NodeMode::kOperational);
+  std::uint8_t buf[dc::kMaxPayloadBytes];
+  const std::size_t n = dc::encode(s, buf, sizeof buf);
+  if (send_transfer(dc::kNodeStatus, p_.status_priority, tid_status_, buf, n, now_ns) == SendResult::kOk)
+    counters_.node_status_sent.fetch_add(1, kRelaxed);
+}
+
+hal::OutputStatus CanActuatorOutput::write(const hal::ActuatorCommand& cmd) noexcept {
+  counters_.writes.fetch_add(1, kRelaxed);
+  const std::int64_t now = clock_.now_ns();
+  if (start_ns_ < 0) {
+    start_ns_ = now;
+    next_status_ns_ = now;
+  }
+  // Validate the whole command first: nothing is sent from a bad one.
+  bool valid = cmd.n_rotors == p_.n_rotors && cmd.n_units == p_.n_servos;
+  for (int r = 0; valid && r < p_.n_rotors; ++r) valid = std::isfinite(cmd.rotor_speed_rad_s[static_cast<std::size_t>(r)]);
+  for (int u = 0; valid && u < p_.n_servos; ++u) valid = std::isfinite(cmd.tilt_rad[static_cast<std::size_t>(u)]);
+  if (!valid) {
+    counters_.invalid_commands.fetch_add(1, kRelaxed);
+    return hal::OutputStatus::kDropped;
+  }
+
+  dc::RawCommand raw;
+  raw.n = p_.n_esc_slots;
+  for (int r = 0; r < p_.n_rotors; ++r) {
+    const auto i = static_cast<std::size_t>(r);
+    const int v = cmd.armed ? p_.direction[i] * raw_for_speed(cmd.rotor_speed_rad_s[i]) : 0;
+    raw.cmd[static_cast<std::size_t>(p_.esc_index[i])] = static_cast<std::int16_t>(v);
+  }
+  dc::ArrayCommand arr;
+  arr.n = p_.n_servos;
+  for (int u = 0; u < p_.n_servos; ++u) {
+    const auto i = static_cast<std::size_t>(u);
+    if (cmd.armed) last_tilt_rad_[i] = p_.servo_sign[i] * cmd.tilt_rad[i] + p_.servo_offset_rad[i];
+    arr.commands[i] = {static_cast<std::uint8_t>(p_.actuator_id[i]),
+                       static_cast<std::uint8_t>(dc::ActuatorCommandType::kPosition),
+                       static_cast<float>(last_tilt_rad_[i])};
+    if (telemetry_ != nullptr) telemetry_->note_commanded_tilt(u, last_tilt_rad_[i]);
+  }
+
+  std::uint8_t buf[dc::kMaxPayloadBytes];
+  std::size_t n = dc::encode(raw, buf, sizeof buf);
+  const SendResult a = send_transfer(dc::kEscRawCommand, p_.esc_priority, tid_esc_, buf, n, now);
+  n = dc::encode(arr, buf, sizeof buf);
+  const SendResult b = send_transfer(dc::kActuatorArrayCommand, p_.servo_priority, tid_servo_, buf, n, now);
+
+  const bool healthy = telemetry_ == nullptr || telemetry_->health(now).ok;
+  maybe_send_node_status(now, healthy);
+
+  if (a == SendResult::kDown || b == SendResult::kDown) return hal::OutputStatus::kBusError;
+  if (!healthy) {
+    counters_.health_faulty_writes.fetch_add(1, kRelaxed);
+    if (p_.health_fault_fails_write) return hal::OutputStatus::kBusError;
+  }
+  if (a == SendResult::kFull || b == SendResult::kFull) return hal::OutputStatus::kDropped;
+  return hal::OutputStatus::kOk;
+}
+
+}  // namespace omav::drivers::can_hal

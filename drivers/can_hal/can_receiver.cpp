@@ -1,0 +1,59 @@
+#include "drivers/can_hal/can_receiver.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
+
+namespace omav::drivers::can_hal {
+
+namespace dc = omav::drivers::dronecan;
+
+CanReceiver::CanReceiver(socketcan::SocketCan& can, ActuatorTelemetry& telemetry) noexcept
+    : can_(can), telemetry_(telemetry) {}
+
+CanReceiver::~CanReceiver() { stop(); }
+
+void CanReceiver::start(int fifo_priority, bool* fifo_ok) {
+  stop();
+  run_.store(true);
+  th_ = std::thread([this] { loop(); });
+  bool ok = false;
+  if (fifo_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = fifo_priority;
+    ok = pthread_setschedparam(th_.native_handle(), SCHED_FIFO, &sp) == 0;
+  }
+  if (fifo_ok != nullptr) *fifo_ok = ok;
+}
+
+void CanReceiver::stop() {
+  run_.store(false);
+  if (th_.joinable()) th_.join();
+}
+
+dc::RxCounters CanReceiver::counters() const noexcept { return rx_.counters(); }
+
+void CanReceiver::loop() noexcept {
+  std::int64_t next_service = 0;
+  while (run_.load(std::memory_order_relaxed)) {
+    if (can_.wait_readable(10)) {
+      dc::CanFrame f;
+      while (can_.try_receive(f)) {
+        dc::RxTransfer t;
+        if (rx_.accept(f, f.stamp_ns, t)) {
+          transfers_.fetch_add(1, std::memory_order_relaxed);
+          (void)telemetry_.on_transfer(t, f.stamp_ns);
+        }
+      }
+    }
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const std::int64_t now = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    if (now >= next_service) {  // link check at 10 Hz
+      can_.service();
+      next_service = now + 100'000'000;
+    }
+  }
+}
+
+}  // namespace omav::drivers::can_hal

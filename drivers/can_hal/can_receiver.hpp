@@ -1,0 +1,38 @@
+#pragma once
+// The CAN receive thread: waits on the socket (poll, 10 ms), reassembles DroneCAN transfers,
+// feeds esc/actuator status to ActuatorTelemetry and services the link (down/up recovery).
+// It may run SCHED_FIFO at a priority at or above the 200 Hz sender's (needed under UML,
+// where a lower-priority receiver starves and frames are lost). start()/stop() are not
+// real-time; the loop itself never allocates.
+#include <atomic>
+#include <cstdint>
+#include <thread>
+
+#include "drivers/can_hal/actuator_telemetry.hpp"
+#include "drivers/dronecan/reassembler.hpp"
+#include "drivers/socketcan/socketcan.hpp"
+
+namespace omav::drivers::can_hal {
+
+class CanReceiver {
+ public:
+  CanReceiver(socketcan::SocketCan& can, ActuatorTelemetry& telemetry) noexcept;
+  ~CanReceiver();
+  /// fifo_priority > 0: try SCHED_FIFO at that priority (false in *fifo_ok if refused).
+  void start(int fifo_priority, bool* fifo_ok = nullptr);
+  void stop();
+  /// Counters of the reassembler (read from another thread: approximate, for logging).
+  dronecan::RxCounters counters() const noexcept;
+  std::uint64_t transfers() const noexcept { return transfers_.load(std::memory_order_relaxed); }
+
+ private:
+  void loop() noexcept;
+  socketcan::SocketCan& can_;
+  ActuatorTelemetry& telemetry_;
+  dronecan::Reassembler rx_;
+  std::atomic<bool> run_{false};
+  std::atomic<std::uint64_t> transfers_{0};
+  std::thread th_;
+};
+
+}  // namespace omav::drivers::can_hal
