@@ -128,3 +128,34 @@ runtime:
     actuator_error_cycles: 10            # 10 consecutive HAL write errors → failsafe
     actuator_disarm_cycles: 200          # 1 s of write errors → disarm
     hold_timeout_s: 1.0                  # failsafe without a usable state → disarm after 1 s
+
+# CAN actuator HAL (omav_fc --hal can, issue 6): DroneCAN (UAVCAN v0) over SocketCAN.
+# Per 200 Hz tick: one esc.RawCommand (12 ESCs: 4 frames) + one actuator.ArrayCommand
+# (6 servos: 4 frames); NodeStatus heartbeat every node_status_period_s.
+can:
+  iface: vcan0
+  node_id: 100                           # our DroneCAN node id (1..127)
+  priorities: {esc: 4, servo: 5, status: 20}   # 0 highest .. 31 lowest
+  sndbuf_bytes: 4096                     # kernel tx budget; full queue → frame dropped, counted
+  rx_fifo_priority: 82                   # receive thread SCHED_FIFO (≥ allocation's 80), 0: off
+  node_status_period_s: 1.0
+  escs:
+    slots: 12                            # RawCommand length
+    index: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]   # per rotor (unit-major): RawCommand slot
+    direction: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1] # -1: negative raw (reverse rotation)
+    speed_min_rad_s: 0.0                 # ω ≤ 0 → raw 0; else linear (speed_min, raw_min) ..
+    speed_max_rad_s: 1000.0              # .. (speed_max, raw_max), clamped
+    raw_min: 0
+    raw_max: 8191
+  servos:
+    actuator_id: [0, 1, 2, 3, 4, 5]      # per tilt unit
+    sign: [1, 1, 1, 1, 1, 1]             # position command = sign·α + offset
+    offset_rad: [0, 0, 0, 0, 0, 0]
+  telemetry:
+    required: true                       # silence (no esc/actuator Status) is a fault
+    esc_timeout_s: 0.1
+    servo_timeout_s: 0.1
+    esc_error_limit: 10                  # error_count rise since first report
+    tilt_error_limit_rad: 0.2            # |commanded − reported| above this ...
+    tilt_error_time_s: 0.5               # ... for longer than this: fault
+    health_fault_fails_write: true       # faults surface as HAL write errors (failsafe input)
