@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# check_elf.sh [--static-libstdcxx] [--allow REGEX]... FILE...
+# Asserts that every FILE is an aarch64 (AArch64, ELF64, little-endian) Linux executable that
+# uses the standard aarch64 glibc loader, and that its DT_NEEDED runtime dependencies are
+# only the C runtime (libc, libm, the loader) plus libstdc++/libgcc_s — the latter two
+# forbidden with --static-libstdcxx. Extra allowed NEEDED entries: --allow REGEX.
+# Prints one "NEEDED <file>: ..." line per file. Exit 1 on the first violation.
+set -euo pipefail
+allowed='^(libc\.so\.6|libm\.so\.6|ld-linux-aarch64\.so\.1|libstdc\+\+\.so\.6|libgcc_s\.so\.1)$'
+static=0
+files=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --static-libstdcxx) static=1; shift ;;
+    --allow) allowed="${allowed%)\$}|$2)\$"; shift 2 ;;
+    *) files+=("$1"); shift ;;
+  esac
+done
+[[ ${#files[@]} -gt 0 ]] || { echo "usage: $0 [--static-libstdcxx] [--allow RE] FILE..." >&2; exit 2; }
+command -v readelf >/dev/null || { echo "check_elf: readelf not found (binutils)" >&2; exit 1; }
+command -v file >/dev/null || { echo "check_elf: file(1) not found (apt-get install file)" >&2; exit 1; }
+
+fail() { echo "FAIL $f: $*" >&2; exit 1; }
+for f in "${files[@]}"; do
+  [[ -f "$f" ]] || fail "missing"
+  desc=$(file -b "$f")
+  [[ "$desc" == *"ELF 64-bit LSB"* && "$desc" == *"ARM aarch64"* ]] || fail "file(1) says: $desc"
+  hdr=$(readelf -h "$f")
+  grep -Eq 'Class:[[:space:]]+ELF64' <<<"$hdr" || fail "not ELF64"
+  grep -Eq 'Machine:[[:space:]]+AArch64' <<<"$hdr" || fail "readelf machine is not AArch64"
+  grep -Eq 'Type:[[:space:]]+(EXEC|DYN)' <<<"$hdr" || fail "not an executable"
+  interp=$(readelf -l "$f" | sed -n 's/.*Requesting program interpreter: \(.*\)\]/\1/p')
+  [[ -z "$interp" || "$interp" == "/lib/ld-linux-aarch64.so.1" ]] || fail "interpreter $interp"
+  needed=$(readelf -d "$f" | sed -n 's/.*(NEEDED).*Shared library: \[\(.*\)\]/\1/p' | tr '\n' ' ')
+  for lib in $needed; do
+    [[ "$lib" =~ $allowed ]] || fail "unexpected runtime dependency $lib (NEEDED: $needed)"
+    if [[ $static -eq 1 && ( "$lib" == libstdc++* || "$lib" == libgcc_s* ) ]]; then
+      fail "$lib is NEEDED although libstdc++ should be linked statically"
+    fi
+  done
+  echo "OK $f: ${desc%%,*}, $(grep -E 'Machine:' <<<"$hdr" | sed 's/ *Machine: *//'), interpreter ${interp:-none}"
+  echo "NEEDED $(basename "$f"): ${needed:-(none)}"
+done

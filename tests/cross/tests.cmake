@@ -1,0 +1,99 @@
+# Cross-build checks (issue 7). Active only when cross compiling (toolchain
+# cmake/toolchains/aarch64-*.cmake); a no-op in native builds.
+#
+#   ctest -L cross          ELF/arch/NEEDED checks of every cross output, then the core
+#                           (incl. allocation) and driver-codec unit tests under
+#                           CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64 -L /usr/aarch64-linux-gnu).
+#
+# Each selected test executable is one ctest test (not one per test case: a qemu start costs
+# ~0.2 s, and the set must stay lean). GoogleTest death tests are filtered out
+# (--gtest_filter=-*DeathTest*): fork() hangs under qemu-aarch64. Results go to
+# <build>/cross-results/<exe>.json so tools/omav-cross --compare can diff them against a
+# native run of the same executables.
+if(NOT CMAKE_CROSSCOMPILING)
+  return()
+endif()
+
+set(OMAV_CROSS_TEST_REGEX "^(core_.*|drivers_.*(codec|dronecan).*)_test$" CACHE STRING
+    "Test executables (target names) run under emulation in the cross build")
+set(OMAV_CROSS_DEPLOY_TARGETS omav_fc omav_can CACHE STRING
+    "Onboard executables built and ELF-checked by the cross build (those that exist)")
+set(OMAV_CROSS_GTEST_FILTER "-*DeathTest*" CACHE STRING
+    "gtest filter for emulated runs (death tests fork, which hangs under qemu-aarch64)")
+option(OMAV_CROSS_PER_CASE_TESTS
+       "Keep gtest_discover_tests' per-case tests in the cross build (they include death tests)" OFF)
+
+# The per-case tests that omav_add_gtest() discovered would run every case in its own qemu
+# process and include death tests that hang; in a cross build only the per-executable tests
+# below are registered.
+if(NOT OMAV_CROSS_PER_CASE_TESTS)
+  set_property(DIRECTORY PROPERTY TEST_INCLUDE_FILES "")
+endif()
+
+set(_cross_dir ${CMAKE_CURRENT_LIST_DIR})
+set(_results ${CMAKE_BINARY_DIR}/cross-results)
+file(MAKE_DIRECTORY ${_results})
+
+# Test targets, named like omav_add_gtest() names them (tests/core/math/x_test.cpp ->
+# core_math_x_test).
+set(_cross_tests "")
+file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(_src ${_srcs})
+  file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${_src})
+  string(REGEX REPLACE "\\.cpp$" "" _name ${_rel})
+  string(REPLACE "/" "_" _name ${_name})
+  if(TARGET ${_name} AND _name MATCHES "${OMAV_CROSS_TEST_REGEX}")
+    list(APPEND _cross_tests ${_name})
+  endif()
+endforeach()
+
+set(_cross_deploy "")
+foreach(_t ${OMAV_CROSS_DEPLOY_TARGETS})
+  if(TARGET ${_t})
+    list(APPEND _cross_deploy ${_t})
+  endif()
+endforeach()
+
+# One target builds everything the cross check needs.
+add_custom_target(omav_cross)
+if(_cross_tests OR _cross_deploy)
+  add_dependencies(omav_cross ${_cross_tests} ${_cross_deploy})
+endif()
+
+# Allowed DT_NEEDED entries: the C runtime, plus libstdc++/libgcc_s unless linked statically.
+set(_needed_args "")
+if(OMAV_STATIC_LIBSTDCXX)
+  list(APPEND _needed_args --static-libstdcxx)
+endif()
+if(OMAV_CROSS_SHARED_YAML_CPP)
+  list(APPEND _needed_args --allow "libyaml-cpp\\.so\\..*")
+endif()
+
+foreach(_t ${_cross_deploy} ${_cross_tests})
+  add_test(NAME cross.elf.${_t}
+           COMMAND bash ${_cross_dir}/check_elf.sh ${_needed_args} $<TARGET_FILE:${_t}>)
+  set_tests_properties(cross.elf.${_t} PROPERTIES LABELS "cross;cross-elf")
+endforeach()
+
+foreach(_t ${_cross_tests})
+  # A target name as COMMAND gets CMAKE_CROSSCOMPILING_EMULATOR prepended by CMake.
+  add_test(NAME cross.run.${_t}
+           COMMAND ${_t} --gtest_filter=${OMAV_CROSS_GTEST_FILTER}
+                   --gtest_output=json:${_results}/${_t}.json)
+  set_tests_properties(cross.run.${_t} PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 240)
+endforeach()
+
+# The onboard binaries must at least start and parse their command line under emulation.
+foreach(_t ${_cross_deploy})
+  add_test(NAME cross.help.${_t} COMMAND ${_t} --help)
+  set_tests_properties(cross.help.${_t} PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 60)
+endforeach()
+
+# For tools/omav-cross (--compare and the summary).
+string(REPLACE ";" "\n" _lst "${_cross_tests}")
+file(WRITE ${CMAKE_BINARY_DIR}/cross-tests.txt "${_lst}\n")
+string(REPLACE ";" "\n" _lst "${_cross_deploy}")
+file(WRITE ${CMAKE_BINARY_DIR}/cross-deploy.txt "${_lst}\n")
+message(STATUS "omav cross: CPU '${OMAV_AARCH64_CPU}', emulator '${CMAKE_CROSSCOMPILING_EMULATOR}'")
+message(STATUS "omav cross: onboard targets: ${_cross_deploy}")
+message(STATUS "omav cross: emulated tests: ${_cross_tests}")
