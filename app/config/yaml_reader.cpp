@@ -183,6 +183,39 @@ Eigen::Matrix3d YamlNode::mat3(const std::string& key) const {
   fail(key, "a 3x3 matrix: [d1, d2, d3] (diagonal) or three rows of three numbers");
 }
 
+void YamlNode::set_override(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(file_, assignment, "an override of the form key.path=value");
+  const std::string key = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file_, key, "a YAML value after '=' (" + e.msg + ")");
+  }
+  // Walk the dotted path; every component must exist (no silent typos).
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  std::vector<YAML::Node> chain{node_};
+  std::string walked;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    walked += (i ? "." : "") + parts[i];
+    const YAML::Node& parent = chain.back();
+    if (!parent.IsMap() || !parent[parts[i]].IsDefined())
+      throw ConfigError(file_, walked, "an existing key (overrides cannot add keys)");
+    chain.push_back(parent[parts[i]]);
+  }
+  YAML::Node parent = chain[chain.size() - 2];
+  parent[parts.back()] = value;
+}
+
 double YamlNode::number_or(const std::string& key, double dflt) const {
   return has(key) ? number(key) : dflt;
 }

@@ -46,6 +46,11 @@ class YamlNode {
   double number_or(const std::string& key, double dflt) const;
   bool boolean_or(const std::string& key, bool dflt) const;
 
+  /// Command-line override "a.b.c=VALUE" (VALUE parsed as YAML, e.g. 3.0 or [1, 2, 3]).
+  /// The key must already exist, so a typo is an error rather than a silent no-op.
+  /// Start-up only; throws ConfigError naming the file and the key.
+  void set_override(const std::string& assignment);
+
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
   std::string key_path(const std::string& key) const;
   const std::string& file() const { return file_; }

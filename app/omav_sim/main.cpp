@@ -28,13 +28,16 @@ int main(int argc, char** argv) {
   auto* dur = app.add_option("--duration", duration, "duration [s] (default: the scenario's)")->check(CLI::PositiveNumber);
   auto* sd = app.add_option("--seed", seed, "random seed (default: sim.seed)");
   app.add_option("--out", out_dir, "output folder for log.csv and metrics.json");
+  std::vector<std::string> overrides;
+  app.add_option("--set", overrides, "override a config value, e.g. --set nmpc.apply=zoh (repeatable)");
   CLI11_PARSE(app, argc, argv);
 
   opt.disturbances = disturbance == "default";
   if (*dur) opt.duration_s = duration;
   if (*sd) opt.seed = seed;
   try {
-    const config::YamlNode root = config::YamlNode::load_file(config_file);
+    config::YamlNode root = config::YamlNode::load_file(config_file);
+    for (const auto& o : overrides) root.set_override(o);
     simrun::SimRun run = simrun::run_simulation(root, opt);
     std::filesystem::create_directories(out_dir);
     run.log.write_csv(out_dir + "/log.csv", run.n_units, run.n_rotors);

@@ -191,3 +191,36 @@ TEST(VehicleConfig, ExplicitFixedRotorGeometryIsExpressible) {
 
 }  // namespace
 }  // namespace omav::config
+
+namespace omav::config {
+namespace {
+
+TEST(ConfigOverride, ReplacesAnExistingValue) {
+  YamlNode root = YamlNode::load_file(kShipped);
+  root.set_override("vehicle.mass_kg=5.25");
+  root.set_override("vehicle.wrench_limits.force_N=[0.9, 0.9, 90]");
+  const VehicleConfig v = parse_vehicle(root);
+  EXPECT_DOUBLE_EQ(v.body.mass_kg, 5.25);
+  EXPECT_DOUBLE_EQ(v.limits.f_max_B_N.x(), 0.9);
+}
+
+TEST(ConfigOverride, UnknownKeyIsAnError) {
+  YamlNode root = YamlNode::load_file(kShipped);
+  try {
+    root.set_override("vehicle.mass_kgs=5");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "vehicle.mass_kgs");
+    EXPECT_NE(std::string(e.what()).find("an existing key"), std::string::npos);
+  }
+  EXPECT_THROW(root.set_override("no_equals_sign"), ConfigError);
+}
+
+TEST(ConfigOverride, OverriddenValueIsStillValidated) {
+  YamlNode root = YamlNode::load_file(kShipped);
+  root.set_override("vehicle.mass_kg=-3");
+  EXPECT_THROW(parse_vehicle(root), ConfigError);
+}
+
+}  // namespace
+}  // namespace omav::config
