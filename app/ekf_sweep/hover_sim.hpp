@@ -28,7 +28,7 @@ struct HoverSimConfig {
   Disturbance d_true;              // true external disturbance (Δf_W, Δτ_B)
   DisturbanceEkfParams ekf;        // filter tuning; the sensor uses the same noise levels
   double dt_s{0.005};              // allocation / prediction step (200 Hz)
-  int meas_every{2};               // state measurement every 2 steps (100 Hz)
+  int meas_every{1};               // state measurement every step (200 Hz, as sim.state_rate_hz)
   int ctrl_every{2};               // controller every 2 steps (100 Hz)
   double sensor_noise_scale{1.0};  // sensor noise = scale × the filter's assumed noise
   bool truth_process_noise{false}; // inject the filter's Q_c into the truth (consistency runs)
@@ -68,14 +68,29 @@ class HoverSim {
     // Truth over [t, t+dt] with the wrench commanded at t (plus process noise if enabled).
     Wrench w_true = w_cmd_;
     if (c_.truth_process_noise) {
-      Vec18 n;
-      for (int i = 0; i < kEkfDim; ++i) n(i) = gauss();
-      const Vec18 wn = Qc_chol_ * n;  // continuous white noise of PSD Q_c
-      w_true.f_B_N += true_params_.mass_kg * wn.segment<3>(EkfIdx::kV) / std::sqrt(dt);
-      w_true.tau_B_Nm += true_params_.J_B_kg_m2 * wn.segment<3>(EkfIdx::kW) / std::sqrt(dt);
-      truth_.x = rigid_body_rk4(true_params_, truth_.x, w_true, truth_.d, dt);
-      truth_.d.df_W_N += wn.segment<3>(EkfIdx::kDf) * std::sqrt(dt);
-      truth_.d.dtau_B_Nm += wn.segment<3>(EkfIdx::kDt) * std::sqrt(dt);
+      // Continuous white noise of PSD Q_c, approximated on kNoiseSub sub-steps (1 ms, the
+      // simulator's physics rate): piecewise-constant samples of variance Q_c / h_sub.
+      constexpr int kNoiseSub = 5;
+      const double hs = dt / kNoiseSub;
+      for (int j = 0; j < kNoiseSub; ++j) {
+        Vec18 n;
+        for (int i = 0; i < kEkfDim; ++i) n(i) = gauss();
+        const Vec18 wn = Qc_chol_ * n;
+        Wrench wj = w_true;
+        wj.f_B_N += true_params_.mass_kg * wn.segment<3>(EkfIdx::kV) / std::sqrt(hs);
+        wj.tau_B_Nm += true_params_.J_B_kg_m2 * wn.segment<3>(EkfIdx::kW) / std::sqrt(hs);
+        // Random walk of the disturbances (eq. 17): half of the sub-step's increment before
+        // the plant step, half after (the blocks of wn used here are independent of kV, kW).
+        const Vec18 wd = wn * std::sqrt(hs / 2.0);
+        Vec18 n2;
+        for (int i = 0; i < kEkfDim; ++i) n2(i) = gauss();
+        const Vec18 wd2 = Qc_chol_ * n2 * std::sqrt(hs / 2.0);
+        truth_.d.df_W_N += wd.segment<3>(EkfIdx::kDf);
+        truth_.d.dtau_B_Nm += wd.segment<3>(EkfIdx::kDt);
+        truth_.x = rigid_body_rk4(true_params_, truth_.x, wj, truth_.d, hs);
+        truth_.d.df_W_N += wd2.segment<3>(EkfIdx::kDf);
+        truth_.d.dtau_B_Nm += wd2.segment<3>(EkfIdx::kDt);
+      }
     } else {
       truth_.x = rigid_body_rk4(true_params_, truth_.x, w_true, truth_.d, dt);
     }

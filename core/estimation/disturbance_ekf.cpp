@@ -160,9 +160,17 @@ void DisturbanceEkf::predict(const Wrench& w_cmd_B, double dt_s) noexcept {
   EkfNominal x = x_;
   Mat18 P = P_;
   for (int i = 0; i < n; ++i) {
+    // Q_d = ∫₀ʰ e^{As} Q_c e^{Aᵀs} ds to third order in h (exact for the integrator chains
+    // p←v, θ←w, v←Δf, w←Δτ): Q_c h + (M + Mᵀ) h²/2 + (A M + (A M)ᵀ + 2 M Aᵀ) h³/6, M = A Q_c.
+    const Mat18 A = ekf_error_jacobian(model_, x);
+    const Mat18 M = A * Qc_;
+    const Mat18 AM = A * M;
+    const Mat18 MAt = M * A.transpose();
+    const Mat18 Qd = Qc_ * h + (M + M.transpose()) * (0.5 * h * h) +
+                     (AM + AM.transpose() + 2.0 * MAt) * (h * h * h / 6.0);
     Mat18 F;
     x = ekf_process_step(model_, x, last_wrench_, h, &F);
-    P = F * P * F.transpose() + 0.5 * h * (F * Qc_ * F.transpose() + Qc_);
+    P = F * P * F.transpose() + Qd;
   }
   P = (0.5 * (P + P.transpose())).eval();  // eval(): no transpose aliasing
   if (!P.allFinite() || !x.x.packed().allFinite() || !x.d.df_W_N.allFinite() ||

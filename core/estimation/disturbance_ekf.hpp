@@ -11,7 +11,8 @@
 // rotation vector, q = q̂ ⊗ Exp(δθ), so the attitude covariance is 3×3.
 // Prediction: RK4 of eq. (4)-(5) with the wrench and disturbances held; the transition matrix F
 // is the RK4 scheme applied to the variational equation δẋ = A(x) δx at the same stages, so it
-// is the Jacobian of the discrete model itself. Process noise: Q_d = ½(F Q_c Fᵀ + Q_c) dt.
+// is the Jacobian of the discrete model itself. Process noise: Q_d = ∫₀^dt e^{As} Q_c e^{Aᵀs} ds
+// expanded to third order in dt (exact for the model's integrator chains).
 // Update: chi-square gate on the 6-dof normalised innovation, Joseph form, attitude reset.
 // Tuning knob: DisturbanceEkfParams::disturbance_time_constant_s, see ekf_params.hpp.
 //

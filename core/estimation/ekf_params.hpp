@@ -21,18 +21,19 @@ struct DisturbanceEkfParams {
   double accel_noise_m_s2_rt_s{0.05};         // unmodelled body acceleration, (m/s²)/√Hz
   double ang_accel_noise_rad_s2_rt_s{0.1};    // unmodelled body angular accel., (rad/s²)/√Hz
 
-  // Measurement noise: standard deviation of one sample, per axis (eq. 18-19).
-  double position_std_m{0.002};       // p_W
-  double attitude_std_rad{0.005};     // body-frame rotation vector of q
-  double velocity_std_m_s{0.01};      // v_B
-  double rate_std_rad_s{0.005};       // w_B
+  // Measurement noise: standard deviation of one sample, per axis (eq. 18-19). Defaults are
+  // the simulated state input's (config/omav.yaml sim.noise).
+  double position_std_m{0.002};              // p_W
+  double attitude_std_rad{0.2 * 0.017453292519943295};  // body-frame rotation vector of q
+  double velocity_std_m_s{0.02};             // v_B
+  double rate_std_rad_s{0.01};               // w_B
 
   // The response knob (see header comment) and the measurement rate it is referred to.
   double disturbance_time_constant_s{0.25};
-  double nominal_measurement_rate_hz{100.0};
+  double nominal_measurement_rate_hz{200.0};
 
   // Chi-square gate: probability of the 6-dof acceptance region for a pose or a twist
-  // innovation (0.9999 → NIS threshold 25.9). Measurements outside are rejected and counted.
+  // innovation (0.9999 → NIS threshold 27.86). Measurements outside are rejected and counted.
   double gate_probability{0.9999};
 
   // A state measurement older than this (relative to the filter time) is late: prediction only.

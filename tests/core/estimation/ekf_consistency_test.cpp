@@ -52,7 +52,7 @@ struct Result {
 };
 
 Result monte_carlo(double sensor_noise_scale) {
-  const std::size_t n_times = static_cast<std::size_t>(kDuration_s / 0.01 + 0.5);
+  const std::size_t n_times = static_cast<std::size_t>(kDuration_s / 0.005 + 0.5);
   std::vector<double> nees(n_times, 0.0), nis_p(n_times, 0.0), nis_t(n_times, 0.0);
   Result r;
   for (int run = 0; run < kRuns; ++run) {
@@ -96,11 +96,11 @@ TEST(EkfConsistency, NeesAndNisStayInsideTheirNinetyFivePercentChiSquareBounds) 
   EXPECT_TRUE(r.nees.consistent());
   EXPECT_TRUE(r.nis_pose.consistent());
   EXPECT_TRUE(r.nis_twist.consistent());
-  // False alarms of the gate: Binomial(gate_tests, 1 − p_gate); P(X > 12) < 1e-4 here.
+  // False alarms of the gate: Binomial(gate_tests, 1 − p_gate); expected 4.8, P(X > 15) < 2e-4.
   const double p_false = 1.0 - DisturbanceEkfParams{}.gate_probability;
   std::cout << "gate: " << r.gate_rejections << " false rejections in " << r.gate_tests
             << " noise-only samples (expected " << p_false * r.gate_tests << ")\n";
-  EXPECT_LE(r.gate_rejections, 12u);
+  EXPECT_LE(r.gate_rejections, 15u);
 }
 
 TEST(EkfConsistency, TheTestDetectsAFilterThatUnderstatesItsMeasurementNoise) {
