@@ -13,7 +13,17 @@ constexpr auto kRelaxed = std::memory_order_relaxed;
 
 CanActuatorOutput::CanActuatorOutput(const CanActuatorParams& p, FrameSink& sink, const hal::Clock& clock,
                                      ActuatorTelemetry* telemetry) noexcept
-    : p_(p), sink_(sink), clock_(clock), telemetry_(telemetry) {}
+    : p_(p), sink_(sink), clock_(clock), telemetry_(telemetry) {
+  // Parameters come validated from app/config/can_config; out-of-range sizes or slots would
+  // index past fixed arrays, so such a configuration makes every write() kNotReady.
+  params_ok_ = p_.n_rotors >= 0 && p_.n_rotors <= kMaxRotors && p_.n_servos >= 0 &&
+               p_.n_servos <= kMaxTiltUnits && p_.n_esc_slots >= 0 && p_.n_esc_slots <= dc::kRawCommandMax &&
+               p_.speed_max_rad_s > p_.speed_min_rad_s && p_.raw_max > p_.raw_min;
+  for (int r = 0; params_ok_ && r < p_.n_rotors; ++r) {
+    const int slot = p_.esc_index[static_cast<std::size_t>(r)];
+    params_ok_ = slot >= 0 && slot < p_.n_esc_slots;
+  }
+}
 
 int CanActuatorOutput::raw_for_speed(double w) const noexcept {
   if (!(w > 0.0)) return 0;
@@ -66,6 +76,9 @@ void CanActuatorOutput::maybe_send_node_status(std::int64_t now_ns, bool healthy
 
 hal::OutputStatus CanActuatorOutput::write(const hal::ActuatorCommand& cmd) noexcept {
   counters_.writes.fetch_add(1, kRelaxed);
+  if (!params_ok_) return hal::OutputStatus::kNotReady;
+  const int n_rotors = p_.n_rotors < kMaxRotors ? p_.n_rotors : kMaxRotors;
+  const int n_servos = p_.n_servos < kMaxTiltUnits ? p_.n_servos : kMaxTiltUnits;
   const std::int64_t now = clock_.now_ns();
   if (start_ns_ < 0) {
     start_ns_ = now;
@@ -82,14 +95,14 @@ hal::OutputStatus CanActuatorOutput::write(const hal::ActuatorCommand& cmd) noex
 
   dc::RawCommand raw;
   raw.n = p_.n_esc_slots;
-  for (int r = 0; r < p_.n_rotors; ++r) {
+  for (int r = 0; r < n_rotors; ++r) {
     const auto i = static_cast<std::size_t>(r);
     const int v = cmd.armed ? p_.direction[i] * raw_for_speed(cmd.rotor_speed_rad_s[i]) : 0;
-    raw.cmd[static_cast<std::size_t>(p_.esc_index[i])] = static_cast<std::int16_t>(v);
+    raw.cmd[static_cast<std::size_t>(p_.esc_index[i]) % raw.cmd.size()] = static_cast<std::int16_t>(v);
   }
   dc::ArrayCommand arr;
-  arr.n = p_.n_servos;
-  for (int u = 0; u < p_.n_servos; ++u) {
+  arr.n = n_servos;
+  for (int u = 0; u < n_servos; ++u) {
     const auto i = static_cast<std::size_t>(u);
     if (cmd.armed) last_tilt_rad_[i] = p_.servo_sign[i] * cmd.tilt_rad[i] + p_.servo_offset_rad[i];
     arr.commands[i] = {static_cast<std::uint8_t>(p_.actuator_id[i]),

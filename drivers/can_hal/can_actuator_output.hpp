@@ -66,6 +66,7 @@ class CanActuatorOutput final : public hal::ActuatorOutput {
   void maybe_send_node_status(std::int64_t now_ns, bool healthy) noexcept;
 
   CanActuatorParams p_;
+  bool params_ok_{false};
   FrameSink& sink_;
   const hal::Clock& clock_;
   ActuatorTelemetry* telemetry_;
