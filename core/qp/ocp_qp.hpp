@@ -16,6 +16,10 @@ namespace omav::qp {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// std::array indexed by stage, sized by an int template parameter.
+template <class T, int n>
+using StageArray = std::array<T, static_cast<std::size_t>(n)>;
+
 template <int NX, int NU, int N>
 struct OcpQp {
   static_assert(NX > 0 && NU > 0 && N > 0, "OCP-QP sizes must be positive");
@@ -26,16 +30,16 @@ struct OcpQp {
   using VecX = Eigen::Matrix<double, NX, 1>;
   using VecU = Eigen::Matrix<double, NU, 1>;
 
-  std::array<MatXX, N> A;
-  std::array<MatXU, N> B;
-  std::array<VecX, N> b;
-  std::array<MatXX, N + 1> Q;  // Q[0] is unused (x_0 is fixed) but kept for uniform indexing
-  std::array<MatUX, N> S;
-  std::array<MatUU, N> R;
-  std::array<VecX, N + 1> q;
-  std::array<VecU, N> r;
-  std::array<VecX, N + 1> x_lb, x_ub;  // [0] unused
-  std::array<VecU, N> u_lb, u_ub;
+  StageArray<MatXX, N> A;
+  StageArray<MatXU, N> B;
+  StageArray<VecX, N> b;
+  StageArray<MatXX, N + 1> Q;  // Q[0] is unused (x_0 is fixed) but kept for uniform indexing
+  StageArray<MatUX, N> S;
+  StageArray<MatUU, N> R;
+  StageArray<VecX, N + 1> q;
+  StageArray<VecU, N> r;
+  StageArray<VecX, N + 1> x_lb, x_ub;  // [0] unused
+  StageArray<VecU, N> u_lb, u_ub;
   VecX x0;
 
   /// Zero cost and dynamics, no bounds. Not real-time (touches ~all memory once).
@@ -61,10 +65,10 @@ struct OcpQpSolution {
   using VecX = Eigen::Matrix<double, NX, 1>;
   using VecU = Eigen::Matrix<double, NU, 1>;
   using VecZ = Eigen::Matrix<double, NZ, 1>;
-  std::array<VecX, N + 1> x;
-  std::array<VecU, N> u;
-  std::array<VecX, N> pi;            // multiplier of x_{k+1} = A_k x_k + B_k u_k + b_k
-  std::array<VecZ, N + 1> lam_lb, lam_ub, s_lb, s_ub;
+  StageArray<VecX, N + 1> x;
+  StageArray<VecU, N> u;
+  StageArray<VecX, N> pi;            // multiplier of x_{k+1} = A_k x_k + B_k u_k + b_k
+  StageArray<VecZ, N + 1> lam_lb, lam_ub, s_lb, s_ub;
   bool valid{false};                 // holds an iterate usable for warm start
 };
 

@@ -323,23 +323,23 @@ class RiccatiIpm {
   QpOptions opt_;
   int n_bounds_{0};
   // Bounds and masks on z_k = [u_k; x_k].
-  std::array<VecZ, N + 1> lb_, ub_, m_l_, m_u_;
+  StageArray<VecZ, N + 1> lb_, ub_, m_l_, m_u_;
   // Residuals.
-  std::array<VecZ, N + 1> rg_, rl_, ru_, rc_l_, rc_u_, gt_, D_;
-  std::array<VecX, N> dyn_;
+  StageArray<VecZ, N + 1> rg_, rl_, ru_, rc_l_, rc_u_, gt_, D_;
+  StageArray<VecX, N> dyn_;
   // Riccati factorisation.
-  std::array<MatXX, N + 1> P_;
-  std::array<MatUX, N> K_;
-  std::array<Eigen::LLT<MatUU>, N> chol_;
+  StageArray<MatXX, N + 1> P_;
+  StageArray<MatUX, N> K_;
+  StageArray<Eigen::LLT<MatUU>, N> chol_;
   MatXX PA_;
   MatXU PB_;
-  std::array<VecX, N + 1> p_;
-  std::array<VecU, N> kff_;
+  StageArray<VecX, N + 1> p_;
+  StageArray<VecU, N> kff_;
   // Search direction.
-  std::array<VecX, N + 1> dx_;
-  std::array<VecU, N> du_;
-  std::array<VecX, N> dpi_;
-  std::array<VecZ, N + 1> ds_l_, ds_u_, dl_l_, dl_u_;
+  StageArray<VecX, N + 1> dx_;
+  StageArray<VecU, N> du_;
+  StageArray<VecX, N> dpi_;
+  StageArray<VecZ, N + 1> ds_l_, ds_u_, dl_l_, dl_u_;
 };
 
 }  // namespace omav::qp

@@ -1,0 +1,125 @@
+#pragma once
+// The paper's NMPC (eq. 9-15) by real-time iteration (Diehl, Bock, Schlöder 2005):
+// multiple shooting on N intervals of Δt, RK4 with exact sensitivities per interval,
+// Gauss-Newton Hessian of the least-squares cost, one OCP-QP per iteration solved by the
+// Riccati interior-point method of core/qp. The work is split into
+//   prepare(t_next)  – shift the previous solution to the new node times and linearise
+//                      around it (integration, sensitivities, cost, bounds), before x0 is known;
+//   feedback(x0)     – set the initial-state deviation and solve the QP (the latency path).
+// The QP is posed in deviations (Δx, Δu) from the linearisation point. Failures (QP failed,
+// NaN) leave the shifted previous solution in place and are reported; nothing non-finite is
+// ever written to the trajectory. N is compile-time (fixed memory); N = 10 and N = 20 are
+// compiled in nmpc_solver.cpp. All workspace lives in the object (~0.3 MB for N = 20: create
+// it on the heap at start-up).
+#include <cstdint>
+
+#include "core/nmpc/nmpc_cost.hpp"
+#include "core/nmpc/nmpc_model.hpp"
+#include "core/nmpc/nmpc_params.hpp"
+#include "core/nmpc/rk4_sensitivity.hpp"
+#include "core/nmpc/terminal_weight.hpp"
+#include "core/qp/riccati_ipm.hpp"
+#include "core/reference/reference.hpp"
+
+namespace omav::nmpc {
+
+enum class NmpcStatus : std::uint8_t {
+  kOk = 0,
+  kQpNotConverged,  // QP iteration limit: the (finite) last iterate was applied
+  kQpFailed,        // QP failed or produced non-finite values: shifted previous solution kept
+  kInvalidInput,    // x0 not finite: nothing changed
+};
+
+inline const char* to_string(NmpcStatus s) noexcept {
+  switch (s) {
+    case NmpcStatus::kOk: return "ok";
+    case NmpcStatus::kQpNotConverged: return "qp_not_converged";
+    case NmpcStatus::kQpFailed: return "qp_failed";
+    case NmpcStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+struct NmpcInfo {
+  NmpcStatus status{NmpcStatus::kOk};
+  qp::QpInfo qp;
+  double step_norm{0.0};  // ∞-norm of the applied (Δx, Δu): SQP convergence measure
+};
+
+/// Size-independent interface, so that the controller can pick N at start-up.
+class NmpcSolverBase {
+ public:
+  virtual ~NmpcSolverBase() = default;
+  virtual int horizon() const noexcept = 0;
+  /// Initial guess: every node at x0, zero wrench rates, node 0 at t0; then linearise.
+  virtual void reset(double t0_s, const VecX& x0, const Reference& ref) noexcept = 0;
+  /// Disturbance parameters (eq. 11: held over the horizon); used from the next linearisation.
+  virtual void set_disturbance(const Disturbance& d) noexcept = 0;
+  /// Preparation phase: shift to node 0 at t0_next and linearise. Real-time safe.
+  virtual void prepare(double t0_next_s, const Reference& ref) noexcept = 0;
+  /// Re-linearise at the current trajectory and node times (an extra SQP iteration's
+  /// preparation). Real-time safe.
+  virtual void linearise() noexcept = 0;
+  /// Feedback phase: solve the QP for the measured x0 and update the trajectory.
+  /// Real-time safe: noexcept, no allocation, no blocking.
+  virtual NmpcInfo feedback(const VecX& x0) noexcept = 0;
+  virtual const VecX& x(int k) const noexcept = 0;
+  virtual const VecU& u(int k) const noexcept = 0;
+  virtual double t0() const noexcept = 0;
+  virtual double dt() const noexcept = 0;
+};
+
+template <int N>
+class NmpcSolver final : public NmpcSolverBase {
+ public:
+  using Qp = qp::OcpQp<kNx, kNu, N>;
+  using QpSolution = qp::OcpQpSolution<kNx, kNu, N>;
+  using QpSolver = qp::RiccatiIpm<kNx, kNu, N>;
+
+  /// Start-up: solves the CARE for the terminal weight (allocates). Check terminal().ok.
+  NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb);
+
+  int horizon() const noexcept override { return N; }
+  void reset(double t0_s, const VecX& x0, const Reference& ref) noexcept override;
+  void set_disturbance(const Disturbance& d) noexcept override {
+    model_.df_W_N = d.df_W_N;
+    model_.dtau_B_Nm = d.dtau_B_Nm;
+  }
+  void prepare(double t0_next_s, const Reference& ref) noexcept override;
+  void linearise() noexcept override;
+  NmpcInfo feedback(const VecX& x0) noexcept override;
+  const VecX& x(int k) const noexcept override { return xs_[idx(k)]; }
+  const VecU& u(int k) const noexcept override { return us_[idx(k)]; }
+  double t0() const noexcept override { return t0_; }
+  double dt() const noexcept override { return params_.dt_s; }
+
+  const TerminalWeight& terminal() const noexcept { return terminal_; }
+  const Qp& qp() const noexcept { return qp_; }
+  const NodeReference& node_reference(int k) const noexcept { return nodes_[idx(k)]; }
+  const ModelParams& model() const noexcept { return model_; }
+  const NmpcParams& params() const noexcept { return params_; }
+
+ private:
+  static constexpr std::size_t idx(int k) noexcept { return static_cast<std::size_t>(k); }
+  void evaluate_reference() noexcept;
+
+  NmpcParams params_;
+  ModelParams model_;
+  TerminalWeight terminal_;
+  VecH w_stage_;
+  VecU w_input_;
+  const Reference* ref_{nullptr};
+  double t0_{0.0};
+  qp::StageArray<VecX, N + 1> xs_;   // linearisation point / current solution
+  qp::StageArray<VecU, N> us_;
+  qp::StageArray<NodeReference, N + 1> nodes_;
+  Qp qp_;
+  QpSolution sol_;
+  QpSolver ipm_;
+  Rk4Workspace rk4_;
+};
+
+extern template class NmpcSolver<10>;
+extern template class NmpcSolver<20>;
+
+}  // namespace omav::nmpc
