@@ -1,0 +1,37 @@
+#include "app/config/ekf_config.hpp"
+
+namespace omav::config {
+
+namespace {
+constexpr double kDegToRad = 0.017453292519943295;
+}  // namespace
+
+DisturbanceEkfParams parse_ekf(const YamlNode& root) {
+  const YamlNode e = root.child("ekf");
+  DisturbanceEkfParams p;
+  p.disturbance_time_constant_s = e.in_range("disturbance_time_constant_s", 0.01, 100.0);
+  p.nominal_measurement_rate_hz = e.in_range("nominal_measurement_rate_hz", 1.0, 10000.0);
+  p.gate_probability = e.in_range("gate_probability", 0.9, 0.999999999);
+  p.max_measurement_age_s = e.positive("max_measurement_age_s");
+
+  const YamlNode q = e.child("process_noise");
+  p.accel_noise_m_s2_rt_s = q.non_negative("accel_m_s2_rt_s");
+  p.ang_accel_noise_rad_s2_rt_s = q.non_negative("ang_accel_rad_s2_rt_s");
+
+  const YamlNode r = e.child("measurement_noise");
+  p.position_std_m = r.positive("position_m");
+  p.attitude_std_rad = r.in_range("attitude_deg", 1e-6, 90.0) * kDegToRad;
+  p.velocity_std_m_s = r.positive("velocity_m_s");
+  p.rate_std_rad_s = r.positive("rate_rad_s");
+
+  const YamlNode i = e.child("initial_std");
+  p.init_position_std_m = i.positive("position_m");
+  p.init_velocity_std_m_s = i.positive("velocity_m_s");
+  p.init_attitude_std_rad = i.in_range("attitude_deg", 1e-6, 180.0) * kDegToRad;
+  p.init_rate_std_rad_s = i.positive("rate_rad_s");
+  p.init_force_std_N = i.positive("force_N");
+  p.init_torque_std_Nm = i.positive("torque_Nm");
+  return p;
+}
+
+}  // namespace omav::config
