@@ -31,7 +31,11 @@ void CanReceiver::stop() {
   if (th_.joinable()) th_.join();
 }
 
-dc::RxCounters CanReceiver::counters() const noexcept { return rx_.counters(); }
+CanReceiver::Snapshot CanReceiver::snapshot() const noexcept {
+  constexpr auto r = std::memory_order_relaxed;
+  return Snapshot{frames_.load(r),  transfers_.load(r), crc_.load(r),  toggle_.load(r),
+                  malformed_.load(r), missed_.load(r),  gaps_.load(r), telemetry_.malformed()};
+}
 
 void CanReceiver::loop() noexcept {
   std::int64_t next_service = 0;
@@ -44,6 +48,14 @@ void CanReceiver::loop() noexcept {
           transfers_.fetch_add(1, std::memory_order_relaxed);
           (void)telemetry_.on_transfer(t, f.stamp_ns);
         }
+        const dc::RxCounters& c = rx_.counters();
+        constexpr auto r = std::memory_order_relaxed;
+        frames_.store(c.frames, r);
+        crc_.store(c.crc_errors, r);
+        toggle_.store(c.toggle_errors, r);
+        malformed_.store(c.malformed, r);
+        missed_.store(c.missed_start, r);
+        gaps_.store(c.tid_gaps, r);
       }
     }
     timespec ts{};

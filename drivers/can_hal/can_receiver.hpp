@@ -21,8 +21,13 @@ class CanReceiver {
   /// fifo_priority > 0: try SCHED_FIFO at that priority (false in *fifo_ok if refused).
   void start(int fifo_priority, bool* fifo_ok = nullptr);
   void stop();
-  /// Counters of the reassembler (read from another thread: approximate, for logging).
-  dronecan::RxCounters counters() const noexcept;
+  /// Snapshot of the receive-side error counters, safe from any thread (published by the
+  /// receive thread after every frame; relaxed atomics, for logging and tests).
+  struct Snapshot {
+    std::uint64_t frames, transfers, crc_errors, toggle_errors, malformed, missed_start, tid_gaps,
+        telemetry_malformed;
+  };
+  Snapshot snapshot() const noexcept;
   std::uint64_t transfers() const noexcept { return transfers_.load(std::memory_order_relaxed); }
 
  private:
@@ -32,6 +37,7 @@ class CanReceiver {
   dronecan::Reassembler rx_;
   std::atomic<bool> run_{false};
   std::atomic<std::uint64_t> transfers_{0};
+  std::atomic<std::uint64_t> frames_{0}, crc_{0}, toggle_{0}, malformed_{0}, missed_{0}, gaps_{0};
   std::thread th_;
 };
 
