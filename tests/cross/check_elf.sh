@@ -39,5 +39,9 @@ for f in "${files[@]}"; do
     fi
   done
   echo "OK $f: ${desc%%,*}, $(grep -E 'Machine:' <<<"$hdr" | sed 's/ *Machine: *//'), interpreter ${interp:-none}"
+  # Newest symbol versions required: the oldest target libc/libstdc++ the binary runs on.
+  vers=$(readelf -V "$f" | grep -oE '(GLIBC|GLIBCXX|CXXABI|GCC)_[0-9][0-9.]*' | sort -t_ -k1,1 -k2,2V \
+         | awk -F_ '{m[$1]=$0} END {for (k in m) printf "%s ", m[k]}')
   echo "NEEDED $(basename "$f"): ${needed:-(none)}"
+  echo "REQUIRES $(basename "$f"): ${vers:-(no versioned symbols)}"
 done

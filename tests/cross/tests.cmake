@@ -1,5 +1,5 @@
-# Cross-build checks (issue 7). Active only when cross compiling (toolchain
-# cmake/toolchains/aarch64-*.cmake); a no-op in native builds.
+# Cross-build checks (issue 7). Except for the systemd-unit check (label deploy), active only
+# when cross compiling (toolchain cmake/toolchains/aarch64-*.cmake).
 #
 #   ctest -L cross          ELF/arch/NEEDED checks of every cross output, then the core
 #                           (incl. allocation) and driver-codec unit tests under
@@ -10,6 +10,22 @@
 # (--gtest_filter=-*DeathTest*): fork() hangs under qemu-aarch64. Results go to
 # <build>/cross-results/<exe>.json so tools/omav-cross --compare can diff them against a
 # native run of the same executables.
+
+# The shipped systemd unit (tools/deploy/omav-fc.service) uses only flags omav_fc accepts.
+# Native and cross (there through the emulator: the check is of the target binary).
+if(TARGET omav_fc)
+  add_test(NAME deploy.unit_flags.omav_fc
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/check_unit_flags.sh
+                   ${PROJECT_SOURCE_DIR}/tools/deploy/omav-fc.service
+                   ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:omav_fc>)
+  if(CMAKE_CROSSCOMPILING)
+    set(_unit_labels "deploy;cross;cross-emulated")
+  else()
+    set(_unit_labels "deploy")
+  endif()
+  set_tests_properties(deploy.unit_flags.omav_fc PROPERTIES LABELS "${_unit_labels}" TIMEOUT 60)
+endif()
+
 if(NOT CMAKE_CROSSCOMPILING)
   return()
 endif()
@@ -88,6 +104,25 @@ foreach(_t ${_cross_deploy})
   add_test(NAME cross.help.${_t} COMMAND ${_t} --help)
   set_tests_properties(cross.help.${_t} PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 60)
 endforeach()
+
+# End-to-end on the target binaries, under emulation: omav_can frames a 12-ESC RawCommand and
+# decodes it back (values chosen to hit both int14 limits and the sign bit); omav_fc proves its
+# heap/lock monitor hooks work on aarch64 (the numbers the flight status line reports).
+string(REPLACE ";" " " _emu "${CMAKE_CROSSCOMPILING_EMULATOR}")
+if(TARGET omav_can)
+  set(_vals 0 100 -200 8191 -8192 5 6 7 8 9 10 11)
+  string(REPLACE ";" " " _vals_s "${_vals}")
+  string(REPLACE ";" "," _vals_c "${_vals}")
+  add_test(NAME cross.roundtrip.omav_can
+           COMMAND bash -c "set -o pipefail; ${_emu} $<TARGET_FILE:omav_can> encode esc-raw --node 100 --tid 3 ${_vals_s} | ${_emu} $<TARGET_FILE:omav_can> decode")
+  set_tests_properties(cross.roundtrip.omav_can PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "esc-raw node=100 prio=[0-9]+ tid=3 n=12 cmd=${_vals_c}[^0-9,]")
+endif()
+if(TARGET omav_fc)
+  add_test(NAME cross.selftest.omav_fc COMMAND omav_fc --self-test-monitors)
+  set_tests_properties(cross.selftest.omav_fc PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "\"allocations\":[1-9][0-9]*,\"hooks_installed\":true,\"locks\":[1-9]")
+endif()
 
 # For tools/omav-cross (--compare and the summary).
 string(REPLACE ";" "\n" _lst "${_cross_tests}")
