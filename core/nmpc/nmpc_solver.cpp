@@ -165,8 +165,7 @@ NmpcInfo NmpcSolver<N>::feedback(const VecX& x0_in) noexcept {
   for (int k = 0; k <= N; ++k) {
     const auto i = idx(k);
     if (k > 0) step = std::fmax(step, sol_.x[i].template lpNorm<Eigen::Infinity>());
-    xs_[i] += sol_.x[i];
-    normalise_quaternion(xs_[i]);
+    xs_[i] += sol_.x[i];  // |q| is restored in prepare(); here it would reopen the gaps
     if (k < N) {
       step = std::fmax(step, sol_.u[i].template lpNorm<Eigen::Infinity>());
       us_[i] += sol_.u[i];

@@ -8,7 +8,10 @@
 //   feedback(x0)     – set the initial-state deviation and solve the QP (the latency path).
 // The QP is posed in deviations (Δx, Δu) from the linearisation point. Failures (QP failed,
 // NaN) leave the shifted previous solution in place and are reported; nothing non-finite is
-// ever written to the trajectory. N is compile-time (fixed memory); N = 10 and N = 20 are
+// ever written to the trajectory. The node quaternions are renormalised when the solution is
+// shifted in prepare() (not after a QP step, which would reopen the shooting gaps and keep SQP
+// from converging), so |q| − 1 stays at the one-interval integration drift and never
+// accumulates. N is compile-time (fixed memory); N = 10 and N = 20 are
 // compiled in nmpc_solver.cpp. All workspace lives in the object (~0.3 MB for N = 20: create
 // it on the heap at start-up).
 #include <cstdint>

@@ -1,0 +1,52 @@
+#pragma once
+// omav::WrenchController adapter of the NMPC (issue 3, "Applying the result"):
+//  compute()  = feedback phase on x0 = [w_applied, p, v, q, ω] (the wrench being applied is
+//               the wrench state), disturbance parameters from d_hat; returns
+//               WrenchTrajectory{t0, w0 = f_0, wdot = u_0, segment = Δt} (interpolate: the
+//               prediction's wrench when it is due, f(t) = f_0 + u_0 (t − t_0)), or
+//               {w0 = f_1, wdot = 0} (zoh, as the paper applied it);
+//  prepare(t) = preparation phase for the next tick (off the latency path).
+// On a solver failure the shifted previous solution is applied and the status says so.
+// compute/prepare/reset are noexcept, never allocate, never block.
+#include <memory>
+
+#include "core/control/wrench_controller.hpp"
+#include "core/nmpc/nmpc_solver.hpp"
+
+namespace omav::nmpc {
+
+class NmpcController final : public WrenchController {
+ public:
+  /// Start-up (allocates): builds the solver for params.horizon_steps (10 or 20).
+  /// Returns null if N is not compiled or the terminal CARE failed.
+  static std::unique_ptr<NmpcController> create(const NmpcParams& params,
+                                                const RigidBodyParams& body);
+
+  ControllerStatus compute(const ControllerInput& in, WrenchTrajectory& out) noexcept override;
+  void prepare(double t_next_s) noexcept override;
+  void reset(const ControllerInput& in) noexcept override;
+  const char* name() const noexcept override { return "nmpc"; }
+
+  const NmpcInfo& last_info() const noexcept { return info_; }
+  const NmpcSolverBase& solver() const noexcept { return *solver_; }
+  const NmpcParams& params() const noexcept { return params_; }
+  /// Counters: solves that did not converge / failed / had invalid input.
+  unsigned not_converged_count() const noexcept { return n_not_converged_; }
+  unsigned failed_count() const noexcept { return n_failed_; }
+  unsigned invalid_count() const noexcept { return n_invalid_; }
+
+ private:
+  NmpcController(const NmpcParams& p, std::unique_ptr<NmpcSolverBase> s)
+      : params_(p), solver_(std::move(s)) {}
+  void write_output(double t_s, WrenchTrajectory& out) const noexcept;
+
+  NmpcParams params_;
+  std::unique_ptr<NmpcSolverBase> solver_;
+  const Reference* ref_{nullptr};
+  bool initialised_{false};
+  NmpcInfo info_;
+  WrenchTrajectory last_out_;
+  unsigned n_not_converged_{0}, n_failed_{0}, n_invalid_{0};
+};
+
+}  // namespace omav::nmpc

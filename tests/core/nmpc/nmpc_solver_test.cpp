@@ -1,0 +1,359 @@
+#include "core/nmpc/nmpc_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cstdio>
+#include <memory>
+
+#include "core/nmpc/nmpc_controller.hpp"
+#include "core/reference/harmonic_reference.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace omav::nmpc {
+namespace {
+
+RigidBodyParams body() {
+  RigidBodyParams rb;
+  rb.mass_kg = 4.5;
+  rb.J_B_kg_m2 = Vec3(0.10, 0.10, 0.18).asDiagonal();
+  return rb;
+}
+
+// Hover at a fixed pose.
+class PoseReference final : public Reference {
+ public:
+  explicit PoseReference(const Vec3& p, const Quat& q = Quat::Identity()) : p_(p), q_(q) {}
+  ReferencePoint evaluate(double) const noexcept override {
+    ReferencePoint r;
+    r.p_W_m = p_;
+    r.q_WB = q_;
+    return r;
+  }
+  const char* name() const noexcept override { return "pose"; }
+
+ private:
+  Vec3 p_;
+  Quat q_;
+};
+
+HarmonicReference figure_eight() {
+  HarmonicReferenceParams p;
+  p.ramp_s = 3.0;
+  p.position_m[0] = {0.0, 1.0, 10.0};
+  p.position_m[1] = {0.0, 0.5, 5.0};
+  p.position_m[2] = {1.0, 0.0, 10.0};
+  p.euler_rad[0] = {0.0, 0.3, 10.0};
+  p.euler_rad[1] = {0.0, 0.2, 4.0};
+  p.euler_rad[2] = {0.0, 0.2, 5.0};
+  return HarmonicReference(p, "figure8");
+}
+
+NmpcParams params() {
+  NmpcParams p;
+  p.f_min_B_N = Vec3(-40.0, -40.0, -90.0);
+  p.f_max_B_N = Vec3(40.0, 40.0, 90.0);
+  p.tau_max_B_Nm = Vec3(6.0, 6.0, 4.0);
+  return p;
+}
+
+VecX state_at(const ReferencePoint& r, const RigidBodyParams& rb) {
+  RigidBodyState s;
+  s.p_W_m = r.p_W_m;
+  s.q_WB = r.q_WB;
+  s.v_B_m_s = r.q_WB.conjugate() * r.v_W_m_s;
+  s.w_B_rad_s = r.w_B_rad_s;
+  return pack_state(hover_wrench(rb, r.q_WB), s);
+}
+
+TEST(NmpcSolver, HoverIsAFixedPoint) {
+  const RigidBodyParams rb = body();
+  auto s = std::make_unique<NmpcSolver<20>>(params(), rb);
+  PoseReference ref(Vec3(0.0, 0.0, 1.0));
+  const VecX x0 = state_at(ref.evaluate(0.0), rb);
+  s->reset(0.0, x0, ref);
+  const NmpcInfo info = s->feedback(x0);
+  EXPECT_EQ(info.status, NmpcStatus::kOk);
+  for (int k = 0; k < 20; ++k) EXPECT_LE(s->u(k).norm(), 1e-6);
+  for (int k = 0; k <= 20; ++k) EXPECT_LE((s->x(k) - x0).norm(), 1e-6);
+}
+
+// ---- Independent reference solve: single shooting, Gauss-Newton on U with central finite
+// difference Jacobians, the rigid body from core/model (not the NMPC's model code) and the
+// residuals built here from eq. (12)-(13) with core/math's quat_error.
+struct ShootingProblem {
+  RigidBodyParams rb;
+  int n_steps;
+  double dt;
+  int substeps;
+  VecX x0;
+  std::vector<NodeReference> nodes;
+  VecH w_stage;
+  VecU w_input;
+  Eigen::MatrixXd L_N;  // Q_N = L_N L_Nᵀ
+
+  VecX step(const VecX& x, const VecU& u) const {
+    auto f = [&](const VecX& y) {
+      VecX yd;
+      yd.head<6>() = u;
+      yd.tail<13>() = rigid_body_derivative(rb, y.tail<13>(), Wrench::from_stacked(y.head<6>()), {});
+      return yd;
+    };
+    const double h = dt / substeps;
+    VecX y = x;
+    for (int i = 0; i < substeps; ++i) {
+      const VecX k1 = f(y), k2 = f(y + 0.5 * h * k1), k3 = f(y + 0.5 * h * k2), k4 = f(y + h * k3);
+      y += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    return y;
+  }
+  VecH h(const VecX& x, const NodeReference& r) const {
+    VecH e;
+    e.head<6>() = x.head<6>() - r.wrench;
+    e.segment<3>(6) = x.segment<3>(kP) - r.p_W;
+    const Quat q = from_wxyz(x.segment<4>(kQ));
+    e.segment<3>(9) = q.normalized() * Vec3(x.segment<3>(kV)) - r.v_W;
+    // eq. 13 on the unnormalised q (as the NMPC's residual): vector part of q ⊗ q_r⁻¹.
+    const Quat d = q * from_wxyz(r.q).conjugate();
+    e.segment<3>(12) = d.w() >= 0.0 ? Vec3(d.vec()) : Vec3(-d.vec());
+    e.segment<3>(15) = x.segment<3>(kW) - r.w_B;
+    return e;
+  }
+  Eigen::VectorXd residual(const Eigen::VectorXd& U) const {
+    Eigen::VectorXd r(n_steps * kNu + (n_steps - 1) * kNh + kNh);
+    VecX x = x0;
+    int o = 0;
+    for (int k = 0; k < n_steps; ++k) {
+      const VecU u = U.segment(k * kNu, kNu);
+      const auto& nr = nodes[static_cast<std::size_t>(k)];
+      r.segment(o, kNu) = w_input.cwiseSqrt().cwiseProduct(u - nr.wrench_rate);
+      o += kNu;
+      if (k > 0) {
+        r.segment(o, kNh) = w_stage.cwiseSqrt().cwiseProduct(h(x, nr));
+        o += kNh;
+      }
+      x = step(x, u);
+    }
+    r.segment(o, kNh) = L_N.transpose() * h(x, nodes[static_cast<std::size_t>(n_steps)]);
+    return r;
+  }
+};
+
+Eigen::VectorXd gauss_newton(const ShootingProblem& P, Eigen::VectorXd U, int iters) {
+  for (int it = 0; it < iters; ++it) {
+    const Eigen::VectorXd r = P.residual(U);
+    Eigen::MatrixXd J(r.size(), U.size());
+    for (Eigen::Index j = 0; j < U.size(); ++j) {
+      Eigen::VectorXd Up = U, Um = U;
+      const double h = 1e-5 * std::max(1.0, std::abs(U(j)));
+      Up(j) += h;
+      Um(j) -= h;
+      J.col(j) = (P.residual(Up) - P.residual(Um)) / (2 * h);
+    }
+    const Eigen::VectorXd dU = -(J.transpose() * J).ldlt().solve(J.transpose() * r);
+    U += dU;
+    if (dU.lpNorm<Eigen::Infinity>() < 1e-11) break;
+  }
+  return U;
+}
+
+TEST(NmpcSolver, SqpIteratedFromRtiConvergesToIndependentReferenceSolve) {
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.qp_tolerance = 1e-11;
+  p.qp_max_iterations = 50;
+  auto s = std::make_unique<NmpcSolver<20>>(p, rb);
+  const HarmonicReference ref = figure_eight();
+  const double t0 = 6.0;
+  VecX x0 = state_at(ref.evaluate(t0), rb);
+  x0.segment<3>(kP) += Vec3(0.05, -0.03, 0.02);  // off the reference
+  x0.segment<3>(kW) += Vec3(0.1, 0.0, -0.1);
+  s->reset(t0, x0, ref);
+  NmpcInfo info = s->feedback(x0);  // the RTI solution
+  ASSERT_EQ(info.status, NmpcStatus::kOk);
+  for (int it = 0; it < 30 && info.step_norm > 1e-10; ++it) {
+    s->linearise();
+    info = s->feedback(x0);
+    ASSERT_EQ(info.status, NmpcStatus::kOk);
+  }
+  EXPECT_LE(info.step_norm, 1e-9);
+  // Bounds are inactive here (checked), so the reference solve may ignore them.
+  for (int k = 0; k < 20; ++k) EXPECT_LT(s->u(k).head<3>().lpNorm<Eigen::Infinity>(), 0.9 * p.fdot_max_B_N_s.x());
+
+  ShootingProblem P{rb, 20, p.dt_s, p.integrator_substeps, x0, {}, stage_weight_diag(p),
+                    input_weight_diag(p), Eigen::MatrixXd()};
+  for (int k = 0; k <= 20; ++k) P.nodes.push_back(s->node_reference(k));
+  P.L_N = Eigen::MatrixXd(s->terminal().Q_N).llt().matrixL();
+  Eigen::VectorXd U0 = Eigen::VectorXd::Zero(20 * kNu);
+  const Eigen::VectorXd U = gauss_newton(P, U0, 40);
+  double umax = 0.0, du = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    umax = std::max(umax, s->u(k).lpNorm<Eigen::Infinity>());
+    du = std::max(du, (s->u(k) - U.segment(k * kNu, kNu)).lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_GT(umax, 1.0);  // a real manoeuvre
+  EXPECT_LE(du, 1e-6 * umax) << "max |u_sqp - u_ref| " << du << " of " << umax;
+  // The states are the shooting of those inputs (gaps closed at convergence).
+  VecX x = x0;
+  for (int k = 0; k < 20; ++k) x = P.step(x, U.segment(k * kNu, kNu));
+  EXPECT_LE((s->x(20) - x).segment<3>(kP).norm(), 1e-7);
+}
+
+TEST(NmpcSolver, SolutionRespectsWrenchAndRateBoundsWhenTheyAreActive) {
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.fdot_max_B_N_s = Vec3(5.0, 5.0, 5.0);
+  p.taudot_max_B_Nm_s = Vec3(1.0, 1.0, 1.0);
+  p.f_min_B_N = Vec3(-0.9, -0.9, 0.0);  // laterally bounded: |f_x|, |f_y| ≤ m·0.2 m/s²
+  p.f_max_B_N = Vec3(0.9, 0.9, 60.0);
+  p.tau_max_B_Nm = Vec3(0.5, 0.5, 0.5);
+  auto s = std::make_unique<NmpcSolver<20>>(p, rb);
+  PoseReference ref(Vec3(2.0, -1.0, 1.5), quat_from_euler_zyx(0.5, 0.0, 0.0));
+  const VecX x0 = state_at(PoseReference(Vec3(0.0, 0.0, 1.0)).evaluate(0.0), rb);
+  s->reset(0.0, x0, ref);
+  NmpcInfo info = s->feedback(x0);
+  for (int it = 0; it < 5; ++it) {
+    s->linearise();
+    info = s->feedback(x0);
+  }
+  ASSERT_EQ(info.status, NmpcStatus::kOk);
+  int at_bound = 0;
+  const double tol = 1e-6;
+  for (int k = 0; k < 20; ++k) {
+    const VecU u = s->u(k);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_LE(std::abs(u(j)), p.fdot_max_B_N_s(j) + tol);
+      EXPECT_LE(std::abs(u(3 + j)), p.taudot_max_B_Nm_s(j) + tol);
+      at_bound += std::abs(u(j)) > p.fdot_max_B_N_s(j) - 1e-3;
+    }
+  }
+  for (int k = 1; k <= 20; ++k) {
+    const VecX x = s->x(k);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_GE(x(kF + j), p.f_min_B_N(j) - tol);
+      EXPECT_LE(x(kF + j), p.f_max_B_N(j) + tol);
+      EXPECT_LE(std::abs(x(kTau + j)), p.tau_max_B_Nm(j) + tol);
+      at_bound += x(kF + j) > p.f_max_B_N(j) - 1e-3 || x(kF + j) < p.f_min_B_N(j) + 1e-3;
+    }
+  }
+  EXPECT_GT(at_bound, 5);  // the bounds really are active
+}
+
+TEST(NmpcSolver, InvalidInputAndInfeasibleQpKeepAFiniteShiftedSolution) {
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.fdot_max_B_N_s = Vec3::Constant(1.0);
+  auto s = std::make_unique<NmpcSolver<20>>(p, rb);
+  PoseReference ref(Vec3(0.0, 0.0, 1.0));
+  VecX x0 = state_at(ref.evaluate(0.0), rb);
+  s->reset(0.0, x0, ref);
+  ASSERT_EQ(s->feedback(x0).status, NmpcStatus::kOk);
+  s->prepare(0.01, ref);
+  const VecX before = s->x(3);
+  VecX bad = x0;
+  bad(kP) = std::nan("");
+  EXPECT_EQ(s->feedback(bad).status, NmpcStatus::kInvalidInput);
+  EXPECT_EQ(s->x(3), before);
+  // Measured force 20 N above its bound with a 1 N/s rate bound: no feasible x_1.
+  x0(kF + 2) = p.f_max_B_N.z() + 20.0;
+  const NmpcInfo info = s->feedback(x0);
+  EXPECT_NE(info.status, NmpcStatus::kOk);
+  for (int k = 0; k <= 20; ++k) EXPECT_TRUE(s->x(k).allFinite());
+  for (int k = 0; k < 20; ++k) EXPECT_TRUE(s->u(k).allFinite());
+}
+
+TEST(NmpcSolver, PrepareAndFeedbackDoNotTouchTheHeap) {
+  const RigidBodyParams rb = body();
+  auto s = std::make_unique<NmpcSolver<20>>(params(), rb);
+  const HarmonicReference ref = figure_eight();
+  VecX x0 = state_at(ref.evaluate(5.0), rb);
+  s->reset(5.0, x0, ref);
+  s->feedback(x0);
+  omav::test::HeapGuard g;
+  for (int i = 1; i <= 10; ++i) {
+    s->prepare(5.0 + 0.01 * i, ref);
+    x0 = s->x(0);
+    s->feedback(x0);
+  }
+  EXPECT_EQ(g.count(), 0u);
+}
+
+// Closed loop on the rigid-body plant (no actuator dynamics): the applied wrench is the
+// controller's trajectory evaluated at the plant's 1 kHz steps.
+struct LoopResult {
+  Vec3 rmse_p_m, rmse_euler_rad;
+  double max_qnorm_err;
+  double max_fdot, max_taudot;
+  unsigned failures;
+};
+
+LoopResult closed_loop(ApplyMode mode, double duration_s) {
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.apply = mode;
+  auto c = NmpcController::create(p, rb);
+  EXPECT_TRUE(c);
+  const HarmonicReference ref = figure_eight();
+  RigidBodyState s;
+  s.p_W_m = Vec3(0.0, 0.0, 1.0);
+  WrenchTrajectory traj;
+  Wrench w_applied = hover_wrench(rb, s.q_WB);
+  Vec3 se_p = Vec3::Zero(), se_e = Vec3::Zero();
+  LoopResult res{};
+  int n = 0;
+  const int steps = static_cast<int>(duration_s / 0.01);
+  Wrench w_prev = w_applied;
+  for (int i = 0; i < steps; ++i) {
+    const double t = 0.01 * i;
+    ControllerInput in;
+    in.t_s = t;
+    in.x = s;
+    in.w_applied = w_applied;
+    in.ref = &ref;
+    if (c->compute(in, traj) != ControllerStatus::kOk) ++res.failures;
+    c->prepare(t + 0.01);
+    for (int j = 0; j < 10; ++j) {
+      const double tj = t + 0.001 * j;
+      const Wrench w = traj.at(tj + 0.0005);
+      s = rigid_body_rk4(rb, s, w, {}, 0.001);
+      w_applied = traj.at(tj + 0.001);
+      const Vec6 rate = (w_applied.stacked() - w_prev.stacked()) / 0.001;
+      w_prev = w_applied;
+      res.max_fdot = std::max(res.max_fdot, rate.head<3>().lpNorm<Eigen::Infinity>());
+      res.max_taudot = std::max(res.max_taudot, rate.tail<3>().lpNorm<Eigen::Infinity>());
+    }
+    for (int k = 0; k <= c->solver().horizon(); ++k)
+      res.max_qnorm_err = std::max(res.max_qnorm_err,
+                                   std::abs(c->solver().x(k).segment<4>(kQ).norm() - 1.0));
+    if (t >= 5.0) {
+      const ReferencePoint r = ref.evaluate(t + 0.01);
+      se_p += (s.p_W_m - r.p_W_m).cwiseAbs2();
+      const Vec3 de = euler_zyx(s.q_WB) - euler_zyx(r.q_WB);
+      se_e += Vec3(wrap_pi(de(0)), wrap_pi(de(1)), wrap_pi(de(2))).cwiseAbs2();
+      ++n;
+    }
+  }
+  res.rmse_p_m = (se_p / n).cwiseSqrt();
+  res.rmse_euler_rad = (se_e / n).cwiseSqrt();
+  return res;
+}
+
+TEST(NmpcController, ClosedLoopFigureEightOnTheRigidBodyTracksToMillimetres) {
+  const LoopResult r = closed_loop(ApplyMode::kInterpolate, 20.0);
+  std::printf("rigid-body closed loop (interpolate): RMSE p [%.2e %.2e %.2e] m, "
+              "euler zyx [%.3f %.3f %.3f] deg, max |fdot| %.1f N/s, |taudot| %.2f Nm/s\n",
+              r.rmse_p_m.x(), r.rmse_p_m.y(), r.rmse_p_m.z(), r.rmse_euler_rad.x() * 57.2958,
+              r.rmse_euler_rad.y() * 57.2958, r.rmse_euler_rad.z() * 57.2958, r.max_fdot,
+              r.max_taudot);
+  EXPECT_EQ(r.failures, 0u);
+  EXPECT_LE(r.rmse_p_m.maxCoeff(), 0.005);
+  EXPECT_LE(r.rmse_euler_rad.maxCoeff(), 0.25 / 57.2958);
+  // 2000 steps: |q| − 1 at the nodes stays at one prepare-to-feedback step's drift.
+  EXPECT_LE(r.max_qnorm_err, 1e-6);
+  const NmpcParams p = params();
+  EXPECT_LE(r.max_fdot, p.fdot_max_B_N_s.maxCoeff() * (1 + 1e-6));
+  EXPECT_LE(r.max_taudot, p.taudot_max_B_Nm_s.maxCoeff() * (1 + 1e-6));
+}
+
+}  // namespace
+}  // namespace omav::nmpc
