@@ -121,13 +121,14 @@ runtime:
   threads:                               # SCHED_FIFO priority 1..99, cpu -1 = no affinity
     nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512}
     allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256}
-    sim:        {fifo: true, priority: 81, cpu: 1, prefault_stack_kib: 256}
+    sim:        {fifo: true, priority: 81, cpu: 0, prefault_stack_kib: 256}   # with alloc
   failsafe:
     stale_state_periods: 3               # state older than 3 NMPC periods (30 ms) is stale
     nmpc_bad_cycles: 5                   # > 5 consecutive NMPC overruns/failures → PD
     actuator_error_cycles: 10            # 10 consecutive HAL write errors → failsafe
     actuator_disarm_cycles: 200          # 1 s of write errors → disarm
     hold_timeout_s: 1.0                  # failsafe without a usable state → disarm after 1 s
+    recovery_cycles: 100                 # 0.5 s healthy ends a state/NMPC failsafe (0 = latched)
 
 # CAN actuator HAL (omav_fc --hal can, issue 6): DroneCAN (UAVCAN v0) over SocketCAN.
 # Per 200 Hz tick: one esc.RawCommand (12 ESCs: 4 frames) + one actuator.ArrayCommand

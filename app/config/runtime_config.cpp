@@ -48,6 +48,7 @@ runtime::RuntimeParams parse_runtime(const YamlNode& root) {
     f.fail("actuator_disarm_cycles", "at least actuator_error_cycles (" +
                                          std::to_string(p.failsafe.actuator_error_cycles) + ")");
   p.failsafe.hold_timeout_s = f.in_range("hold_timeout_s", 0.0, 60.0);
+  p.failsafe.recovery_cycles = f.integer("recovery_cycles", 0, 1000000);
   return p;
 }
 

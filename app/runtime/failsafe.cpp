@@ -39,6 +39,7 @@ void FailsafeMachine::enter(FlightMode m, FailsafeReason r) noexcept {
   if (m == FlightMode::kArmed) reason_ = FailsafeReason::kNone;  // a new flight
   if (r != FailsafeReason::kNone) reason_ = r;                   // latched until re-armed
   unusable_since_s_ = -1.0;
+  healthy_streak_ = 0;
 }
 
 ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
@@ -102,8 +103,22 @@ ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
   }
   if (usable) {
     unusable_since_s_ = -1.0;
+    const bool recoverable = reason_ == FailsafeReason::kStateStale ||
+                             reason_ == FailsafeReason::kStateInvalid ||
+                             reason_ == FailsafeReason::kNmpcUnhealthy;
+    const bool healthy = in.nmpc_bad_streak <= p_.nmpc_bad_cycles && in.actuator_error_streak == 0 &&
+                         !in.output_invalid;
+    healthy_streak_ = healthy ? healthy_streak_ + 1 : 0;
+    if (recoverable && p_.recovery_cycles > 0 && healthy_streak_ >= p_.recovery_cycles) {
+      ++recoveries_;
+      ++transitions_;
+      mode_ = FlightMode::kTracking;  // reason_ stays as the last failsafe cause
+      healthy_streak_ = 0;
+      return ControlSource::kNmpc;
+    }
     return ControlSource::kPd;
   }
+  healthy_streak_ = 0;
   if (unusable_since_s_ < 0.0) unusable_since_s_ = in.t_s;
   if (in.t_s - unusable_since_s_ >= p_.hold_timeout_s) {
     enter(FlightMode::kDisarmed, FailsafeReason::kNone);

@@ -7,10 +7,14 @@
 //   any --disarm | SIGINT/SIGTERM--> disarmed (zero rotor commands)
 //   armed --stale/invalid state--> disarmed
 //   failsafe --no usable state for hold_timeout_s | actuator errors persisting--> disarmed
+//   failsafe (state or NMPC reason) --recovery_cycles healthy ticks--> tracking
 //
 // In failsafe the PD controller takes over inside the allocation thread whenever the state
 // is usable; without a usable state the last hover wrench is held until the timeout.
-// Failsafe is latched: only a disarm leaves it. step() is noexcept, allocation-free.
+// A failsafe entered for a stale/invalid state or an unhealthy NMPC ends after
+// recovery_cycles consecutive ticks with a usable state and a healthy NMPC (transient
+// dropouts, e.g. a frozen core); actuator and output faults are latched until disarm.
+// step() is noexcept, allocation-free.
 #include <cstdint>
 
 #include "app/runtime/runtime_params.hpp"
@@ -66,6 +70,7 @@ class FailsafeMachine {
   FailsafeReason reason() const noexcept { return reason_; }
   std::uint32_t transitions() const noexcept { return transitions_; }
   std::uint32_t rejected_commands() const noexcept { return rejected_; }
+  std::uint32_t recoveries() const noexcept { return recoveries_; }
   double stale_after_s() const noexcept { return stale_after_s_; }
 
  private:
@@ -79,6 +84,8 @@ class FailsafeMachine {
   FlightMode mode_{FlightMode::kDisarmed};
   FailsafeReason reason_{FailsafeReason::kNone};
   double unusable_since_s_{-1.0};
+  int healthy_streak_{0};
+  std::uint32_t recoveries_{0};
   bool shut_down_{false};
   std::uint32_t transitions_{0};
   std::uint32_t rejected_{0};

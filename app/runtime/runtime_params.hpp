@@ -22,6 +22,8 @@ struct FailsafeParams {
   int actuator_error_cycles{10};   // >= this many consecutive write errors → failsafe
   int actuator_disarm_cycles{200}; // >= this many consecutive write errors → disarm
   double hold_timeout_s{1.0};      // failsafe with no usable state for this long → disarm
+  int recovery_cycles{100};        // healthy allocation ticks that end a state/NMPC failsafe
+                                   // (0 = latched until disarm)
 };
 
 struct RuntimeParams {
@@ -32,7 +34,7 @@ struct RuntimeParams {
   bool lock_memory{true};          // mlockall(MCL_CURRENT | MCL_FUTURE)
   ThreadRtParams nmpc{true, 79, 1, 256 * 1024};
   ThreadRtParams allocation{true, 80, 0, 256 * 1024};
-  ThreadRtParams sim{true, 81, 0, 256 * 1024};
+  ThreadRtParams sim{true, 81, 0, 256 * 1024};  // with alloc: a frozen CPU0 stalls both
   FailsafeParams failsafe;
 };
 

@@ -13,7 +13,9 @@ namespace omav::runtime {
 
 template <typename T>
 class TripleBuffer {
-  static_assert(std::is_nothrow_copy_assignable_v<T>, "T must be nothrow-copyable");
+  // T's copy must neither throw nor allocate (fixed-size data; Eigen's fixed-size types
+  // qualify although their assignment is not declared noexcept).
+  static_assert(std::is_copy_assignable_v<T> && std::is_destructible_v<T>, "T must be copyable");
 
  public:
   TripleBuffer() noexcept = default;

@@ -24,6 +24,7 @@ runtime:
     actuator_error_cycles: 10
     actuator_disarm_cycles: 200
     hold_timeout_s: 1.5
+    recovery_cycles: 100
 )";
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
@@ -61,6 +62,7 @@ TEST(RuntimeConfig, ParsesEveryField) {
   EXPECT_EQ(p.failsafe.actuator_error_cycles, 10);
   EXPECT_EQ(p.failsafe.actuator_disarm_cycles, 200);
   EXPECT_DOUBLE_EQ(p.failsafe.hold_timeout_s, 1.5);
+  EXPECT_EQ(p.failsafe.recovery_cycles, 100);
 }
 
 TEST(RuntimeConfig, TheProjectConfigParses) {
@@ -115,6 +117,8 @@ TEST(RuntimeConfig, FailsafeThresholdsAreValidated) {
                "runtime.failsafe.actuator_disarm_cycles", "at least actuator_error_cycles");
   expect_error(replace(kGood, "hold_timeout_s: 1.5", "hold_timeout_s: -1"),
                "runtime.failsafe.hold_timeout_s", "");
+  expect_error(replace(kGood, "recovery_cycles: 100", "recovery_cycles: -3"),
+               "runtime.failsafe.recovery_cycles", "");
 }
 
 }  // namespace

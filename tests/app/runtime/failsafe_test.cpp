@@ -16,6 +16,7 @@ FailsafeParams params() {
   p.actuator_error_cycles = 10;
   p.actuator_disarm_cycles = 50;
   p.hold_timeout_s = 0.5;
+  p.recovery_cycles = 0;  // latched unless a test says otherwise
   return p;
 }
 
@@ -200,6 +201,51 @@ TEST_F(Failsafe, DisarmCommandFromFailsafeDisarmsAndRearmClearsTheReason) {
   a.command = Command::kArm;
   EXPECT_EQ(tick(a), ControlSource::kIdle);
   EXPECT_EQ(m.reason(), FailsafeReason::kNone);
+}
+
+TEST_F(Failsafe, StateOrNmpcFailsafeRecoversAfterEnoughHealthyTicks) {
+  FailsafeParams p = params();
+  p.recovery_cycles = 4;
+  for (int which = 0; which < 2; ++which) {
+    FailsafeMachine mm{p, kNmpcPeriod};
+    FailsafeInputs in = healthy(0.0);
+    in.command = Command::kArm;
+    mm.step(in);
+    in.command = Command::kTrack;
+    mm.step(in);
+    FailsafeInputs bad = healthy(0.01);
+    if (which == 0) bad.state_age_s = 0.1;
+    else bad.nmpc_bad_streak = 6;
+    mm.step(bad);
+    ASSERT_EQ(mm.mode(), FlightMode::kFailsafe);
+    FailsafeInputs ok = healthy(0.02);
+    EXPECT_EQ(mm.step(ok), ControlSource::kPd);
+    EXPECT_EQ(mm.step(ok), ControlSource::kPd);
+    mm.step(bad);  // a relapse restarts the count
+    EXPECT_EQ(mm.step(ok), ControlSource::kPd);
+    EXPECT_EQ(mm.step(ok), ControlSource::kPd);
+    EXPECT_EQ(mm.step(ok), ControlSource::kPd);
+    EXPECT_EQ(mm.step(ok), ControlSource::kNmpc);  // 4th consecutive healthy tick
+    EXPECT_EQ(mm.mode(), FlightMode::kTracking);
+    EXPECT_EQ(mm.recoveries(), 1u);
+    EXPECT_EQ(mm.reason(), which == 0 ? FailsafeReason::kStateStale : FailsafeReason::kNmpcUnhealthy);
+  }
+}
+
+TEST_F(Failsafe, ActuatorFailsafeIsLatchedEvenWithRecoveryEnabled) {
+  FailsafeParams p = params();
+  p.recovery_cycles = 2;
+  FailsafeMachine mm{p, kNmpcPeriod};
+  FailsafeInputs in = healthy(0.0);
+  in.command = Command::kArm;
+  mm.step(in);
+  in.command = Command::kTrack;
+  mm.step(in);
+  FailsafeInputs bad = healthy(0.01);
+  bad.actuator_error_streak = 10;
+  mm.step(bad);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(mm.step(healthy(0.02)), ControlSource::kPd);
+  EXPECT_EQ(mm.mode(), FlightMode::kFailsafe);
 }
 
 TEST_F(Failsafe, StepNeverAllocates) {

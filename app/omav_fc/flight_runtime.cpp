@@ -1,0 +1,293 @@
+#include "app/omav_fc/flight_runtime.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "app/runtime/periodic_loop.hpp"
+#include "app/runtime/signals.hpp"
+
+namespace omav::fc {
+
+using runtime::Command;
+using runtime::ControlSource;
+using runtime::FlightMode;
+
+namespace {
+std::int64_t period_ns(double hz) { return static_cast<std::int64_t>(1e9 / hz + 0.5); }
+
+flight::ControlTaskParams control_params(const FlightSetup& s) {
+  flight::ControlTaskParams p;
+  p.period_s = 1.0 / s.rt.nmpc_rate_hz;
+  p.max_state_age_s = s.rt.failsafe.stale_state_periods * p.period_s;
+  p.model = s.model;
+  return p;
+}
+
+Vec6 stacked(const Disturbance& d) {
+  Vec6 v;
+  v << d.df_W_N, d.dtau_B_Nm;
+  return v;
+}
+}  // namespace
+
+FlightRuntime::FlightRuntime(const FlightSetup& s)
+    : s_(s),
+      log_(s.log),
+      est_input_(est_),
+      control_(*s.controller, *s.reference, est_input_, control_params(s)),
+      guarded_(*s.actuator_output),
+      alloc_task_(*s.allocator, guarded_, 1.0 / s.rt.allocation_rate_hz),
+      fsm_(s.rt.failsafe, 1.0 / s.rt.nmpc_rate_hz) {
+  nmpc.health.name = "nmpc";
+  nmpc.health.period_ns = period_ns(s.rt.nmpc_rate_hz);
+  nmpc.slot.name = "nmpc";
+  alloc.health.name = "alloc";
+  alloc.health.period_ns = period_ns(s.rt.allocation_rate_hz);
+  alloc.slot.name = "alloc";
+  simt.health.name = "sim";
+  simt.health.period_ns = period_ns(s.rt.sim_rate_hz);
+  simt.slot.name = "sim";
+}
+
+FlightRuntime::~FlightRuntime() {
+  if (n_threads_ > 0) stop(0.0);
+}
+
+double FlightRuntime::now_s() const noexcept {
+  return static_cast<double>(runtime::monotonic_ns() - t0_ns_) * 1e-9;
+}
+
+void FlightRuntime::thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p, int which) {
+  ti.rt_report = runtime::setup_this_thread(ti.health.name, p);
+  runtime::rt_monitor::attach_this_thread(&ti.slot);
+  ready_.fetch_add(1, std::memory_order_acq_rel);
+  std::int64_t start = 0;
+  while ((start = start_ns_.load(std::memory_order_acquire)) == 0) runtime::sleep_until_ns(runtime::monotonic_ns() + 1000000);
+  runtime::PeriodicLoop loop(ti.health);
+  switch (which) {
+    case 0: loop.run(stop_, [this](const runtime::Tick& t) noexcept { sim_tick(t); }, start); break;
+    case 1: loop.run(stop_, [this](const runtime::Tick& t) noexcept { alloc_tick(t); }, start); break;
+    default: loop.run(stop_, [this](const runtime::Tick& t) noexcept { nmpc_tick(t); }, start); break;
+  }
+  runtime::rt_monitor::attach_this_thread(nullptr);
+}
+
+void FlightRuntime::start(double warmup_s) {
+  n_threads_ = 0;
+  if (s_.sim) threads_[n_threads_++] = std::thread([this] { thread_main(simt, s_.rt.sim, 0); });
+  threads_[n_threads_++] = std::thread([this] { thread_main(alloc, s_.rt.allocation, 1); });
+  threads_[n_threads_++] = std::thread([this] { thread_main(nmpc, s_.rt.nmpc, 2); });
+  while (ready_.load(std::memory_order_acquire) < n_threads_)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // Common start on a 10 ms boundary 20 ms from now; the runtime time base starts there.
+  const std::int64_t now = runtime::monotonic_ns();
+  const std::int64_t start = (now / 10000000 + 3) * 10000000;
+  t0_ns_ = start;
+  start_ns_.store(start, std::memory_order_release);
+  std::this_thread::sleep_for(std::chrono::duration<double>(warmup_s + 0.03));
+}
+
+bool FlightRuntime::arm(double timeout_s) {
+  runtime::rt_monitor::arm();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  command(Command::kArm);
+  while (mode.load() != static_cast<std::uint8_t>(FlightMode::kArmed)) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    if (cmd_.load() == 0 && mode.load() == static_cast<std::uint8_t>(FlightMode::kDisarmed))
+      command(Command::kArm);  // rejected (no state yet): ask again
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  command(Command::kTrack);
+  while (mode.load() != static_cast<std::uint8_t>(FlightMode::kTracking)) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+void FlightRuntime::stop(double hold_zero_s) {
+  if (n_threads_ == 0) return;
+  command(Command::kDisarm);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (mode.load() != static_cast<std::uint8_t>(FlightMode::kDisarmed) &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::duration<double>(hold_zero_s));  // zeros go out
+  runtime::rt_monitor::disarm();
+  stop_.store(true, std::memory_order_release);
+  for (int i = 0; i < n_threads_; ++i)
+    if (threads_[i].joinable()) threads_[i].join();
+  n_threads_ = 0;
+}
+
+// ---- sim thread (1 kHz): the world, stepped against the wall clock -----------------------
+void FlightRuntime::sim_tick(const runtime::Tick& t) noexcept {
+  s_.sim->advance_to_rt(tick_time_ns(t));
+}
+
+// ---- NMPC thread (100 Hz) ------------------------------------------------------------------
+void FlightRuntime::nmpc_tick(const runtime::Tick& t) noexcept {
+  const std::int64_t now = tick_time_ns(t);
+  est_.update();
+  const Disturbance d_hat = est_.front().d_hat;
+  const flight::ControlTickResult r = control_.step(now, d_hat, nmpc_traj_);
+  const bool missed = t.index > 0 && t.index - nmpc_last_index_ > 1;
+  nmpc_last_index_ = t.index;
+  const bool overran = runtime::monotonic_ns() > t.release_ns + nmpc.health.period_ns;
+  const bool failed = r.state_ok && (r.status == ControllerStatus::kFailed ||
+                                     r.status == ControllerStatus::kInvalidInput);
+  nmpc_streak_ = (missed || overran || failed) ? nmpc_streak_ + 1 : 0;
+  nmpc_bad_streak.store(nmpc_streak_, std::memory_order_relaxed);
+  TrajectoryMsg& m = traj_.back();
+  m.traj = nmpc_traj_;
+  m.status = r.status;
+  m.bad_streak = nmpc_streak_;
+  m.tick = t.index;
+  m.published_ns = now;
+  traj_.publish();
+}
+
+// ---- allocation/output thread (200 Hz): EKF, failsafe, allocation, HAL write ---------------
+void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
+  const std::int64_t now = tick_time_ns(t);
+  const double t_s = static_cast<double>(now) * 1e-9;
+  const double dt_s = 1.0 / s_.rt.allocation_rate_hz;
+
+  // 1. State from the HAL; new samples go to the EKF and on to the NMPC.
+  hal::StateMeasurement m;
+  if (s_.state_input->read_latest(m)) {
+    const bool fresh_seq = !have_seq_ || m.seq != last_seq_;
+    last_seq_ = m.seq;
+    have_seq_ = true;
+    last_meas_ = m;
+    have_meas_ = true;
+    const bool ok = m.valid && flight::state_is_finite(m.x);
+    if (ok) last_good_q_ = m.x.q_WB.normalized();
+    if (fresh_seq && ok && s_.observer) {
+      if (!observer_ready_) {
+        s_.observer->reset(m.x);
+        observer_ready_ = true;
+      } else {
+        s_.observer->update(m.x);
+      }
+    }
+  }
+  StateEstimate& e = est_.back();
+  e.m = last_meas_;
+  e.has_state = have_meas_;
+  e.d_hat = (s_.observer && observer_ready_) ? s_.observer->estimate() : Disturbance{};
+  const Disturbance d_hat = e.d_hat;
+  est_.publish();
+
+  // 2. The NMPC's newest trajectory and health (a silent NMPC counts as unhealthy too).
+  if (traj_.read(traj_in_)) have_traj_ = true;
+  std::int32_t bad = have_traj_ ? traj_in_.bad_streak : 0;
+  if (have_traj_) {
+    const std::int64_t age = now - traj_in_.published_ns;
+    const auto silent = static_cast<std::int32_t>(age / nmpc.health.period_ns) - 1;
+    if (silent > bad) bad = silent;
+  }
+
+  // 3. Failsafe machine.
+  runtime::FailsafeInputs in;
+  in.t_s = t_s;
+  in.command = static_cast<Command>(cmd_.exchange(0, std::memory_order_acq_rel));
+  in.shutdown = runtime::shutdown_requested();
+  in.state_received = have_meas_;
+  in.state_age_s = have_meas_ ? static_cast<double>(now - last_meas_.stamp_ns) * 1e-9 : 1e9;
+  in.state_valid = have_meas_ && last_meas_.valid && flight::state_is_finite(last_meas_.x);
+  in.nmpc_bad_streak = bad;
+  in.actuator_error_streak = guarded_.error_streak();
+  in.output_invalid = guarded_.last_invalid();
+  const ControlSource src = fsm_.step(in);
+
+  // 4. Output.
+  flight::AllocationTickResult r;
+  switch (src) {
+    case ControlSource::kNmpc:
+      if (takeoff_s.load(std::memory_order_relaxed) < 0.0) {  // first tracking tick: take off
+        s_.reference->set_takeoff_rt(t_s);
+        if (s_.sim) s_.sim->release_rt(now);
+        takeoff_s.store(t_s, std::memory_order_relaxed);
+      }
+      r = alloc_task_.step(now, traj_in_.traj, true);
+      nmpc_ticks.fetch_add(1, std::memory_order_relaxed);
+      last_tracking_t_s.store(t_s, std::memory_order_relaxed);
+      break;
+    case ControlSource::kPd: {
+      ControllerInput ci;
+      ci.t_s = t_s;
+      ci.x = last_meas_.x;
+      ci.x.q_WB.normalize();
+      ci.w_applied = last_result_.w_cmd;
+      ci.d_hat = d_hat;
+      ci.ref = s_.reference;
+      WrenchTrajectory pd_traj;
+      s_.pd->compute(ci, pd_traj);
+      r = alloc_task_.step_wrench(now, pd_traj.w0, Vec6::Zero(), true);
+      pd_ticks.fetch_add(1, std::memory_order_relaxed);
+      break;
+    }
+    case ControlSource::kHoverHold:
+      r = alloc_task_.step_wrench(now, hover_wrench(s_.model, last_good_q_), Vec6::Zero(), true);
+      hold_ticks.fetch_add(1, std::memory_order_relaxed);
+      break;
+    case ControlSource::kIdle:
+      r = alloc_task_.step_wrench(now, Wrench{}, Vec6::Zero(), true);
+      break;
+    case ControlSource::kZero:
+      r = alloc_task_.step(now, traj_in_.traj, false);
+      zero_ticks.fetch_add(1, std::memory_order_relaxed);
+      break;
+  }
+  if (!runtime::command_is_finite(guarded_.last_sent()))
+    nan_commands_to_hal.fetch_add(1, std::memory_order_relaxed);
+  blocked_commands.store(guarded_.blocked(), std::memory_order_relaxed);
+  output_errors.store(guarded_.errors(), std::memory_order_relaxed);
+  last_result_ = r;
+
+  // 5. EKF prediction with the wrench commanded from now on.
+  if (s_.observer && observer_ready_ && r.w_cmd.stacked().allFinite())
+    s_.observer->predict(r.w_cmd, dt_s);
+
+  mode.store(static_cast<std::uint8_t>(fsm_.mode()), std::memory_order_relaxed);
+  source.store(static_cast<std::uint8_t>(src), std::memory_order_relaxed);
+  reason.store(static_cast<std::uint8_t>(fsm_.reason()), std::memory_order_relaxed);
+  transitions.store(fsm_.transitions(), std::memory_order_relaxed);
+  recoveries.store(fsm_.recoveries(), std::memory_order_relaxed);
+
+  // 6. Log (fixed capacity, push() never allocates) while flying.
+  const double t_takeoff = takeoff_s.load(std::memory_order_relaxed);
+  if (log_ && t_takeoff >= 0.0 && fsm_.mode() != FlightMode::kDisarmed) {
+    if (s_.sim) s_.sim->read_truth_rt(truth_);
+    telemetry::LogSample ls;
+    ls.t_s = t_s - t_takeoff;  // flight time, as omav_sim logs it
+    const ReferencePoint rp = s_.reference->evaluate(t_s);
+    ls.p_ref_W_m = rp.p_W_m;
+    ls.euler_ref_rad = euler_zyx(rp.q_WB);
+    ls.v_ref_W_m_s = rp.v_W_m_s;
+    ls.w_ref_B_rad_s = rp.w_B_rad_s;
+    const RigidBodyState& x = s_.sim ? truth_.x : last_meas_.x;
+    ls.p_W_m = x.p_W_m;
+    ls.euler_rad = euler_zyx(x.q_WB);
+    ls.v_W_m_s = x.v_W_m_s();
+    ls.w_B_rad_s = x.w_B_rad_s;
+    ls.wrench_cmd = r.w_cmd.stacked();
+    ls.wrench_rate_cmd = src == ControlSource::kNmpc ? traj_in_.traj.wdot : Vec6::Zero();
+    ls.disturbance_hat = stacked(d_hat);
+    if (s_.sim) ls.disturbance_true = stacked(truth_.d);
+    ls.rotor_speed_rad_s = r.cmd.rotor_speed_rad_s;
+    ls.tilt_cmd_rad = r.cmd.tilt_rad;
+    ls.tilt_rate_eq8_rad_s = r.alloc.tilt_rate_rad_s;
+    if (s_.sim) {
+      ls.tilt_rad = truth_.tilt_rad;
+      ls.tilt_rate_rad_s = truth_.tilt_rate_rad_s;
+    }
+    ls.tilt_cmd_rate_rad_s = r.tilt_step_rate_rad_s;
+    ls.saturated = r.alloc.saturated;
+    ls.controller_status = static_cast<std::uint8_t>(traj_in_.status);
+    log_->push(ls);
+  }
+}
+
+}  // namespace omav::fc

@@ -1,0 +1,151 @@
+#include "app/omav_fc/report.hpp"
+
+#include <sched.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+
+namespace omav::fc {
+
+namespace {
+const ThreadInfo* threads_of(const FlightRuntime& rt, int i) {
+  return i == 0 ? &rt.alloc : i == 1 ? &rt.nmpc : &rt.simt;
+}
+std::unique_ptr<runtime::LoopHealthSnapshot> snap(const ThreadInfo& ti) {
+  auto s = std::make_unique<runtime::LoopHealthSnapshot>();
+  runtime::snapshot(ti.health, *s);
+  return s;
+}
+nlohmann::json quantiles(const runtime::HistogramSnapshot& h) {
+  return {{"n", h.n},
+          {"p50", h.quantile_us(0.5)},
+          {"p99", h.quantile_us(0.99)},
+          {"p999", h.quantile_us(0.999)},
+          {"max", h.max_us()}};
+}
+}  // namespace
+
+std::string status_line(const FlightRuntime& rt, double t_s) {
+  char buf[256];
+  std::string s;
+  std::snprintf(buf, sizeof buf, "[omav_fc] t=%6.1fs mode=%s src=%s", t_s,
+                runtime::to_string(static_cast<runtime::FlightMode>(rt.mode.load())),
+                runtime::to_string(static_cast<runtime::ControlSource>(rt.source.load())));
+  s += buf;
+  for (int i = 0; i < 3; ++i) {
+    const ThreadInfo& ti = *threads_of(rt, i);
+    if (ti.health.cycles.load() == 0) continue;
+    const auto h = snap(ti);
+    std::snprintf(buf, sizeof buf,
+                  " | %s cyc=%llu ovr=%llu lat p50/p99/max=%.0f/%.0f/%.0fus cmp p50/p99=%.0f/%.0fus",
+                  ti.health.name, static_cast<unsigned long long>(h->cycles),
+                  static_cast<unsigned long long>(h->overruns), h->wake_latency.quantile_us(0.5),
+                  h->wake_latency.quantile_us(0.99), h->wake_latency.max_us(),
+                  h->compute.quantile_us(0.5), h->compute.quantile_us(0.99));
+    s += buf;
+  }
+  std::snprintf(buf, sizeof buf, " | rt_heap=%llu rt_locks=%llu",
+                static_cast<unsigned long long>(rt.alloc.slot.allocations.load() +
+                                                rt.nmpc.slot.allocations.load() +
+                                                rt.simt.slot.allocations.load()),
+                static_cast<unsigned long long>(rt.alloc.slot.lock_calls.load() +
+                                                rt.nmpc.slot.lock_calls.load() +
+                                                rt.simt.slot.lock_calls.load()));
+  s += buf;
+  return s;
+}
+
+std::string health_csv_header() {
+  std::string h = "t_s,mode,source";
+  for (const char* n : {"alloc", "nmpc", "sim"})
+    for (const char* f : {"cycles", "overruns", "missed", "lat_p50_us", "lat_p99_us", "lat_max_us",
+                          "cmp_p50_us", "cmp_p99_us", "cmp_max_us", "heap", "locks"})
+      h += std::string(",") + n + "_" + f;
+  return h;
+}
+
+std::string health_csv_row(const FlightRuntime& rt, double t_s) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%.3f,%s,%s", t_s,
+                runtime::to_string(static_cast<runtime::FlightMode>(rt.mode.load())),
+                runtime::to_string(static_cast<runtime::ControlSource>(rt.source.load())));
+  std::string row = buf;
+  for (int i = 0; i < 3; ++i) {
+    const ThreadInfo& ti = *threads_of(rt, i);
+    const auto h = snap(ti);
+    std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%.0f,%.0f,%.1f,%.0f,%.0f,%.1f,%llu,%llu",
+                  static_cast<unsigned long long>(h->cycles), static_cast<unsigned long long>(h->overruns),
+                  static_cast<unsigned long long>(h->missed_periods), h->wake_latency.quantile_us(0.5),
+                  h->wake_latency.quantile_us(0.99), h->wake_latency.max_us(), h->compute.quantile_us(0.5),
+                  h->compute.quantile_us(0.99), h->compute.max_us(),
+                  static_cast<unsigned long long>(ti.slot.allocations.load()),
+                  static_cast<unsigned long long>(ti.slot.lock_calls.load()));
+    row += buf;
+  }
+  return row;
+}
+
+nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
+  nlohmann::json j;
+  j["hal"] = sim ? "sim" : "none";
+  nlohmann::json th = nlohmann::json::object();
+  for (int i = 0; i < 3; ++i) {
+    const ThreadInfo& ti = *threads_of(rt, i);
+    if (i == 2 && !sim) continue;
+    const auto h = snap(ti);
+    const auto& r = ti.rt_report;
+    th[ti.health.name] = {
+        {"period_us", static_cast<double>(ti.health.period_ns) * 1e-3},
+        {"policy", r.fifo_active ? "SCHED_FIFO" : "SCHED_OTHER"},
+        {"priority", r.priority},
+        {"cpu", r.cpu},
+        {"affinity_ok", r.affinity_ok},
+        {"stack_prefaulted_bytes", r.stack_prefaulted_bytes},
+        {"warning", r.warning},
+        {"cycles", h->cycles},
+        {"overruns", h->overruns},
+        {"missed_periods", h->missed_periods},
+        {"wake_latency_us", quantiles(h->wake_latency)},
+        {"wake_latency_at_or_above_period", h->wake_latency.count_at_or_above_us(ti.health.period_ns / 1000)},
+        {"compute_us", quantiles(h->compute)},
+        {"heap_allocations_after_arm", ti.slot.allocations.load()},
+        {"lock_acquisitions_after_arm", ti.slot.lock_calls.load()},
+    };
+  }
+  j["threads"] = th;
+  j["monitor"] = {{"hooks_installed", runtime::rt_monitor::hooks_installed()},
+                  {"allocations_after_arm_all_threads", runtime::rt_monitor::allocations_since_arm()},
+                  {"locks_after_arm_all_threads", runtime::rt_monitor::locks_since_arm()}};
+  j["failsafe"] = {
+      {"final_mode", runtime::to_string(static_cast<runtime::FlightMode>(rt.mode.load()))},
+      {"reason", runtime::to_string(static_cast<runtime::FailsafeReason>(rt.reason.load()))},
+      {"transitions", rt.transitions.load()},
+      {"recoveries", rt.recoveries.load()},
+      {"takeoff_s", rt.takeoff_s.load()},
+      {"nmpc_ticks", rt.nmpc_ticks.load()},
+      {"pd_ticks", rt.pd_ticks.load()},
+      {"hover_hold_ticks", rt.hold_ticks.load()},
+      {"zero_ticks", rt.zero_ticks.load()},
+      {"blocked_nonfinite_commands", rt.blocked_commands.load()},
+      {"nonfinite_commands_to_hal", rt.nan_commands_to_hal.load()},
+      {"output_errors", rt.output_errors.load()},
+      {"last_tracking_t_s", rt.last_tracking_t_s.load()},
+  };
+  const auto& cc = rt.control_counters();
+  j["control_task"] = {{"ticks", cc.ticks}, {"no_state", cc.no_state}, {"stale_state", cc.stale_state},
+                       {"invalid_state", cc.invalid_state}, {"controller_errors", cc.controller_errors},
+                       {"unusable_outputs", cc.unusable_outputs}};
+  const auto& ac = rt.allocation_counters();
+  j["allocation_task"] = {{"ticks", ac.ticks}, {"saturated", ac.saturated}, {"rejected", ac.rejected},
+                          {"output_errors", ac.output_errors}};
+  j["log_dropped"] = rt.log_dropped();
+  const hal::ActuatorCommand& last = rt.last_sent();
+  double max_w = 0.0;
+  for (int k = 0; k < last.n_rotors; ++k)
+    max_w = std::max(max_w, last.rotor_speed_rad_s[static_cast<std::size_t>(k)]);
+  j["last_command"] = {{"armed", last.armed}, {"max_rotor_speed_rad_s", max_w}, {"n_rotors", last.n_rotors}};
+  return j;
+}
+
+}  // namespace omav::fc

@@ -1,0 +1,72 @@
+#include "app/omav_fc/sim_bridge.hpp"
+
+#include <limits>
+
+namespace omav::fc {
+
+SimWorld::SimWorld(sim::Plant& plant, double state_rate_hz, const FaultPlan& faults) noexcept
+    : plant_(plant),
+      faults_(faults),
+      state_period_ns_(static_cast<std::int64_t>(1e9 / state_rate_hz + 0.5)),
+      state_in_(meas_),
+      act_out_(cmd_, plant_now_ns_, faults.actuator_error_at_s) {}
+
+bool SimWorld::StateIn::read_latest(hal::StateMeasurement& out) noexcept {
+  if (b_.update()) has_ = true;
+  if (!has_) return false;
+  out = b_.front();
+  return true;
+}
+
+hal::OutputStatus SimWorld::ActOut::write(const hal::ActuatorCommand& cmd) noexcept {
+  const double t_s = static_cast<double>(now_ns_.load(std::memory_order_relaxed)) * 1e-9;  // flight time
+  if (error_at_s_ >= 0.0 && t_s > 0.0 && t_s >= error_at_s_) return hal::OutputStatus::kBusError;
+  b_.write(cmd);
+  return hal::OutputStatus::kOk;
+}
+
+void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
+  if (!released_) {
+    const std::int64_t to = takeoff_ns_.load(std::memory_order_acquire);
+    if (to >= 0 && t_ns >= to) {
+      released_ = true;
+      offset_ns_ = to;
+    } else if (t_ns >= next_paused_ns_) {  // frozen world: fresh samples of the initial state
+      next_paused_ns_ = t_ns + state_period_ns_;
+      hal::StateMeasurement m = plant_.measure();
+      m.stamp_ns = t_ns;
+      meas_.write(m);
+      samples_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  hal::ActuatorCommand cmd;
+  while (released_ && plant_.time_ns() + offset_ns_ < t_ns) {
+    if (cmd_.read(cmd)) plant_.set_command(cmd);
+    plant_.step();
+    steps_.fetch_add(1, std::memory_order_relaxed);
+    const std::int64_t now = plant_.time_ns();
+    plant_now_ns_.store(now, std::memory_order_relaxed);
+    if (now >= next_sample_ns_) {
+      next_sample_ns_ += state_period_ns_;
+      const double t_s = static_cast<double>(now) * 1e-9;
+      const bool stale = faults_.state_stale_at_s >= 0.0 && t_s >= faults_.state_stale_at_s;
+      if (!stale) {
+        hal::StateMeasurement m = plant_.measure();
+        m.stamp_ns += offset_ns_;
+        if (faults_.state_nan_at_s >= 0.0 && t_s >= faults_.state_nan_at_s)
+          m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN();
+        meas_.write(m);
+        samples_.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+  }
+  SimTruth& tr = truth_.back();
+  tr.t_s = plant_.time_s();
+  tr.x = plant_.state();
+  tr.tilt_rad = plant_.tilt_rad();
+  tr.tilt_rate_rad_s = plant_.tilt_rate_rad_s();
+  tr.d = plant_.disturbance();
+  truth_.publish();
+}
+
+}  // namespace omav::fc
