@@ -1,0 +1,129 @@
+#include "app/config/nmpc_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace omav::config {
+namespace {
+
+const std::string kShipped = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
+
+std::string shipped_text() {
+  std::ifstream f(kShipped);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+WrenchLimits vehicle_limits() {
+  WrenchLimits l;
+  l.f_max_B_N = Vec3(40.0, 40.0, 90.0);
+  l.tau_max_B_Nm = Vec3(6.0, 6.0, 4.0);
+  return l;
+}
+
+// Replace the first line matching `pattern` (a regex on one line) with `line`.
+std::string edit(const std::string& text, const std::string& pattern, const std::string& line) {
+  std::regex re(pattern);
+  std::string out, l;
+  std::istringstream in(text);
+  bool done = false;
+  while (std::getline(in, l)) {
+    if (!done && std::regex_search(l, re)) {
+      out += line + "\n";
+      done = true;
+    } else {
+      out += l + "\n";
+    }
+  }
+  EXPECT_TRUE(done) << "pattern not found: " << pattern;
+  return out;
+}
+
+void expect_error(const std::string& text, const std::string& key, const std::string& expected) {
+  const YamlNode root = YamlNode::load_string(text, "test.yaml");
+  try {
+    parse_nmpc(root, vehicle_limits());
+    FAIL() << "no error for " << key;
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(e.file(), "test.yaml");
+    EXPECT_EQ(e.key(), key) << msg;
+    EXPECT_NE(msg.find(expected), std::string::npos) << msg;
+    EXPECT_EQ(msg.rfind("test.yaml: " + key + ": expected ", 0), 0u) << msg;
+  }
+}
+
+TEST(NmpcConfig, ShippedSectionIsThePapersSetup) {
+  const nmpc::NmpcParams p = parse_nmpc(YamlNode::load_file(kShipped), vehicle_limits());
+  EXPECT_EQ(p.horizon_steps, 20);  // paper IV-A: N = 20, Δt = 0.05 s
+  EXPECT_DOUBLE_EQ(p.dt_s, 0.05);
+  EXPECT_EQ(p.sqp_iterations, 1);
+  EXPECT_EQ(p.apply, nmpc::ApplyMode::kInterpolate);
+  EXPECT_TRUE(p.terminal_care);
+  // Force/torque bounds default to the vehicle's wrench limits, symmetric.
+  EXPECT_EQ(p.f_max_B_N, Vec3(40.0, 40.0, 90.0));
+  EXPECT_EQ(p.f_min_B_N, Vec3(-40.0, -40.0, -90.0));
+  EXPECT_EQ(p.tau_max_B_Nm, Vec3(6.0, 6.0, 4.0));
+  EXPECT_GT(p.r_force_rate.minCoeff(), 0.0);
+}
+
+TEST(NmpcConfig, LateralForceBoundOfFig10IsAConfigChange) {
+  std::string t = shipped_text();
+  t = edit(t, "^    force_rate_max_B_N_s:",
+           "    force_max_B_N: [0.9, 0.9, 90.0]\n    force_min_B_N: [-0.9, -0.9, 0.0]\n"
+           "    force_rate_max_B_N_s: [200.0, 200.0, 200.0]");
+  t = edit(t, "^  apply:", "  apply: zoh");
+  t = edit(t, "^  horizon_steps:", "  horizon_steps: 10");
+  const nmpc::NmpcParams p = parse_nmpc(YamlNode::load_string(t, "t.yaml"), vehicle_limits());
+  EXPECT_EQ(p.f_max_B_N, Vec3(0.9, 0.9, 90.0));
+  EXPECT_EQ(p.f_min_B_N, Vec3(-0.9, -0.9, 0.0));
+  EXPECT_EQ(p.apply, nmpc::ApplyMode::kZeroOrderHold);
+  EXPECT_EQ(p.horizon_steps, 10);
+}
+
+TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
+  const std::string t = shipped_text();
+  expect_error(edit(t, "^  horizon_steps:", "  horizon_steps: 15"), "nmpc.horizon_steps",
+               "one of the compiled horizons 10, 20");
+  expect_error(edit(t, "^  horizon_steps:", "  horizon_steps: 2.5"), "nmpc.horizon_steps",
+               "an integer");
+  expect_error(edit(t, "^  dt_s:", "  dt_s: 0"), "nmpc.dt_s", "a number in [0.001, 1]");
+  expect_error(edit(t, "^  dt_s:", "  dt_s: fast"), "nmpc.dt_s", "number");
+  expect_error(edit(t, "^  integrator_substeps:", "  integrator_substeps: 0"),
+               "nmpc.integrator_substeps", "an integer in [1, 20]");
+  expect_error(edit(t, "^    q_position:", "    q_position: [1.0, 2.0]"),
+               "nmpc.weights.q_position", "a list of 3 numbers");
+  expect_error(edit(t, "^    q_attitude:", "    q_attitude: [1.0, -2.0, 3.0]"),
+               "nmpc.weights.q_attitude[1]", "a number >= 0");
+  expect_error(edit(t, "^    q_rate:", "    q_rate: [1.0, .nan, 3.0]"), "nmpc.weights.q_rate[1]",
+               "a finite number");
+  expect_error(edit(t, "^    r_force_rate:", "    r_force_rate: [0.0, 1.0, 1.0]"),
+               "nmpc.weights.r_force_rate", "3 numbers > 0");
+  expect_error(edit(t, "^    r_torque_rate:", "    r_torque_rate_typo: [1, 1, 1]"),
+               "nmpc.weights.r_torque_rate", "key is missing");
+  expect_error(edit(t, "^    force_rate_max_B_N_s:", "    force_rate_max_B_N_s: [1, 0, 1]"),
+               "nmpc.bounds.force_rate_max_B_N_s", "3 numbers > 0");
+  expect_error(edit(t, "^    torque_rate_max_B_Nm_s:", "    torque_rate_max_B_Nm_s: 5"),
+               "nmpc.bounds.torque_rate_max_B_Nm_s", "a list of 3 numbers");
+  expect_error(edit(t, "^    force_rate_max_B_N_s:",
+                    "    force_max_B_N: [1, 1, 1]\n    force_min_B_N: [0, 2, 0]\n"
+                    "    force_rate_max_B_N_s: [1, 1, 1]"),
+               "nmpc.bounds.force_min_B_N", "each component below force_max_B_N");
+  expect_error(edit(t, "^    force_rate_max_B_N_s:",
+                    "    torque_max_B_Nm: [1, -1, 1]\n    force_rate_max_B_N_s: [1, 1, 1]"),
+               "nmpc.bounds.torque_max_B_Nm[1]", "a number >= 0");
+  expect_error(edit(t, "^  terminal_care:", "  terminal_care: maybe"), "nmpc.terminal_care",
+               "true or false");
+  expect_error(edit(t, "^  sqp_iterations:", "  sqp_iterations: 0"), "nmpc.sqp_iterations",
+               "an integer in [1, 10]");
+  expect_error(edit(t, "^  apply:", "  apply: foh"), "nmpc.apply", "one of interpolate|zoh");
+  expect_error(edit(t, "^  qp_max_iterations:", "  qp_max_iterations: 0"),
+               "nmpc.qp_max_iterations", "an integer in [1, 200]");
+  expect_error(edit(t, "^  qp_tolerance:", "  qp_tolerance: 1.0"), "nmpc.qp_tolerance", "a number in [1e-12, 0.01]");
+  expect_error(edit(t, "^nmpc:", "nmpc_typo:"), "nmpc", "key is missing");
+}
+
+}  // namespace
+}  // namespace omav::config
