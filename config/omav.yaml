@@ -164,16 +164,19 @@ can:
 # Disturbance observer (paper section III-C, eq. 16-19; issue 4): error-state EKF on pose,
 # twist, Δf (world) and Δτ (body). See core/estimation/ekf_params.hpp for every number.
 ekf:
-  # THE response knob: natural period of the velocity→disturbance loop, in s. The disturbance
-  # random-walk PSD (eq. 17) is set from it: q_Δa = σ_v² / f_meas / τ⁴. Smaller: faster, noisier.
-  # Chosen with tools/ekf_sweep (convergence time vs estimate noise, out/ekf_sweep/).
+  # THE response knob: time constant (s) of the slowest mode of the filter's velocity→Δf and
+  # rate→Δτ loops; the disturbance random-walk PSDs (eq. 17) are derived from it in closed form
+  # (core/estimation/disturbance_tuning.hpp). Smaller: faster, noisier. Chosen with
+  # tools/ekf_sweep (step-convergence time vs estimate noise, out/ekf_sweep/).
   disturbance_time_constant_s: 0.25
   nominal_measurement_rate_hz: 200.0     # rate the knob refers to (= sim.state_rate_hz)
   gate_probability: 0.9999               # 6-dof chi-square gate on pose and on twist (NIS 27.9)
+  gate_recovery_samples: 5               # this many consecutive rejections = lock-out: re-inflate
+                                         # P by the prior, fuse ungated until the gate passes again
   max_measurement_age_s: 0.05            # older samples: prediction only (counted late)
   process_noise:                         # √PSD of white noise on the model (unmodelled accel.)
-    accel_m_s2_rt_s: 0.05
-    ang_accel_rad_s2_rt_s: 0.1
+    accel_m_s2_rt_s: 0.01
+    ang_accel_rad_s2_rt_s: 0.02
   measurement_noise:                     # 1σ per sample and axis; keep equal to sim.noise
     position_m: 0.002
     attitude_deg: 0.2

@@ -12,6 +12,7 @@ DisturbanceEkfParams parse_ekf(const YamlNode& root) {
   p.disturbance_time_constant_s = e.in_range("disturbance_time_constant_s", 0.01, 100.0);
   p.nominal_measurement_rate_hz = e.in_range("nominal_measurement_rate_hz", 1.0, 10000.0);
   p.gate_probability = e.in_range("gate_probability", 0.9, 0.999999999);
+  p.gate_recovery_samples = e.integer("gate_recovery_samples", 1, 1000);
   p.max_measurement_age_s = e.positive("max_measurement_age_s");
 
   const YamlNode q = e.child("process_noise");

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/estimation/chi_square.hpp"
+#include "core/estimation/disturbance_tuning.hpp"
 
 namespace omav {
 
@@ -108,17 +109,20 @@ EkfNominal ekf_process_step(const RigidBodyParams& P, const EkfNominal& n, const
 DisturbanceEkf::DisturbanceEkf(const RigidBodyParams& model,
                                const DisturbanceEkfParams& p) noexcept
     : model_(model), params_(p) {
+  // Response knob → disturbance random-walk PSDs (disturbance_tuning.hpp), per axis in
+  // acceleration units, then scaled to force (m²) and torque (J·Jᵀ).
   const double f_meas = p.nominal_measurement_rate_hz;
-  const double tau4 = std::pow(p.disturbance_time_constant_s, 4.0);
-  const double q_da = p.velocity_std_m_s * p.velocity_std_m_s / f_meas / tau4;   // (m/s²)²/s
-  const double q_dal = p.rate_std_rad_s * p.rate_std_rad_s / f_meas / tau4;     // (rad/s²)²/s
+  const double q_a = p.accel_noise_m_s2_rt_s * p.accel_noise_m_s2_rt_s;
+  const double q_al = p.ang_accel_noise_rad_s2_rt_s * p.ang_accel_noise_rad_s2_rt_s;
+  const double q_da = disturbance_psd_for_time_constant(
+      p.disturbance_time_constant_s, q_a, p.velocity_std_m_s * p.velocity_std_m_s / f_meas);
+  const double q_dal = disturbance_psd_for_time_constant(
+      p.disturbance_time_constant_s, q_al, p.rate_std_rad_s * p.rate_std_rad_s / f_meas);
   const double m = model.mass_kg;
   const Mat3 J = model.J_B_kg_m2;
 
-  Qc_.block<3, 3>(I::kV, I::kV) =
-      p.accel_noise_m_s2_rt_s * p.accel_noise_m_s2_rt_s * Mat3::Identity();
-  Qc_.block<3, 3>(I::kW, I::kW) =
-      p.ang_accel_noise_rad_s2_rt_s * p.ang_accel_noise_rad_s2_rt_s * Mat3::Identity();
+  Qc_.block<3, 3>(I::kV, I::kV) = q_a * Mat3::Identity();
+  Qc_.block<3, 3>(I::kW, I::kW) = q_al * Mat3::Identity();
   Qc_.block<3, 3>(I::kDf, I::kDf) = m * m * q_da * Mat3::Identity();
   Qc_.block<3, 3>(I::kDt, I::kDt) = q_dal * J * J.transpose();
 
@@ -138,7 +142,10 @@ void DisturbanceEkf::reset(const RigidBodyState& x0, const Disturbance& d0) noex
   s << Vec3::Constant(params_.init_position_std_m), Vec3::Constant(params_.init_velocity_std_m_s),
       Vec3::Constant(params_.init_attitude_std_rad), Vec3::Constant(params_.init_rate_std_rad_s),
       Vec3::Constant(params_.init_force_std_N), Vec3::Constant(params_.init_torque_std_Nm);
-  P_ = s.cwiseProduct(s).asDiagonal();
+  prior_var_ = s.cwiseProduct(s);
+  P_ = prior_var_.asDiagonal();
+  pose_ch_ = Channel{};
+  twist_ch_ = Channel{};
   last_wrench_ = hover_wrench(model_, x_.x.q_WB);
   measured_since_predict_ = true;
   nis_pose_ = nis_twist_ = 0.0;
@@ -193,7 +200,7 @@ EkfUpdateResult DisturbanceEkf::update_pose(const Vec3& p_W_m, const Quat& q_WB)
   }
   Vec6 r;
   r << p_W_m - x_.x.p_W_m, quat_log(x_.x.q_WB.conjugate() * q_WB.normalized());
-  return update6(r, I::kP, I::kTh, R_pose_, nis_pose_);
+  return update6(r, I::kP, I::kTh, R_pose_, nis_pose_, pose_ch_);
 }
 
 EkfUpdateResult DisturbanceEkf::update_twist(const Vec3& v_B_m_s,
@@ -204,30 +211,55 @@ EkfUpdateResult DisturbanceEkf::update_twist(const Vec3& v_B_m_s,
   }
   Vec6 r;
   r << v_B_m_s - x_.x.v_B_m_s, w_B_rad_s - x_.x.w_B_rad_s;
-  return update6(r, I::kV, I::kW, R_twist_, nis_twist_);
+  return update6(r, I::kV, I::kW, R_twist_, nis_twist_, twist_ch_);
 }
 
 EkfUpdateResult DisturbanceEkf::update6(const Vec6& r, int i0, int i1, const Mat6& R,
-                                        double& nis) noexcept {
+                                        double& nis, Channel& ch) noexcept {
   // H selects the 3-blocks at i0 and i1: P Hᵀ = [P(:,i0) P(:,i1)], S = H P Hᵀ + R.
+  auto innovation = [&](Eigen::Matrix<double, kEkfDim, 6>& PHt, Mat6& S) noexcept {
+    PHt.leftCols<3>() = P_.middleCols<3>(i0);
+    PHt.rightCols<3>() = P_.middleCols<3>(i1);
+    S.topRows<3>() = PHt.middleRows<3>(i0);
+    S.bottomRows<3>() = PHt.middleRows<3>(i1);
+    S += R;
+  };
   Eigen::Matrix<double, kEkfDim, 6> PHt;
-  PHt.leftCols<3>() = P_.middleCols<3>(i0);
-  PHt.rightCols<3>() = P_.middleCols<3>(i1);
   Mat6 S;
-  S.topRows<3>() = PHt.middleRows<3>(i0);
-  S.bottomRows<3>() = PHt.middleRows<3>(i1);
-  S += R;
-  const Eigen::LLT<Mat6> llt(S);
+  innovation(PHt, S);
+  Eigen::LLT<Mat6> llt(S);
   if (llt.info() != Eigen::Success) {
     ++counters_.rejected_numeric;
     nis = std::nan("");
     return EkfUpdateResult::kRejectedNumeric;
   }
   nis = r.dot(llt.solve(r));
-  if (!(nis <= gate_)) {  // also rejects a NaN NIS
-    ++counters_.rejected_gate;
-    return EkfUpdateResult::kRejectedGate;
+  bool ungated = false;
+  if (!(nis <= gate_)) {  // also a NaN NIS
+    if (!ch.recovering && ch.consecutive_rejections + 1 >= params_.gate_recovery_samples) {
+      // Lock-out: re-inflate this channel's states and the disturbances by the prior (adding
+      // a PSD diagonal keeps P PD) and fuse ungated until a sample passes the gate again.
+      ch.recovering = true;
+      ++counters_.gate_recoveries;
+      for (int b : {i0, i1, static_cast<int>(I::kDf), static_cast<int>(I::kDt)})
+        for (int j = b; j < b + 3; ++j) P_(j, j) += prior_var_(j);
+      innovation(PHt, S);
+      llt.compute(S);
+      if (llt.info() != Eigen::Success) {
+        ++counters_.rejected_numeric;
+        return EkfUpdateResult::kRejectedNumeric;
+      }
+    }
+    if (!ch.recovering) {
+      ++ch.consecutive_rejections;
+      ++counters_.rejected_gate;
+      return EkfUpdateResult::kRejectedGate;
+    }
+    ungated = true;
+  } else {
+    ch.recovering = false;
   }
+  ch.consecutive_rejections = 0;
   // K = P Hᵀ S⁻¹ (S symmetric ⇒ Kᵀ = S⁻¹ H P).
   const Eigen::Matrix<double, kEkfDim, 6> K = llt.solve(PHt.transpose()).transpose();
   const Vec18 dx = K * r;
@@ -251,8 +283,9 @@ EkfUpdateResult DisturbanceEkf::update6(const Vec6& r, int i0, int i1, const Mat
   x_ = x;
   P_ = P;
   ++counters_.accepted;
+  if (ungated) ++counters_.accepted_recovery;
   measured_since_predict_ = true;
-  return EkfUpdateResult::kAccepted;
+  return ungated ? EkfUpdateResult::kAcceptedRecovery : EkfUpdateResult::kAccepted;
 }
 
 }  // namespace omav

@@ -13,7 +13,8 @@
 // is the RK4 scheme applied to the variational equation δẋ = A(x) δx at the same stages, so it
 // is the Jacobian of the discrete model itself. Process noise: Q_d = ∫₀^dt e^{As} Q_c e^{Aᵀs} ds
 // expanded to third order in dt (exact for the model's integrator chains).
-// Update: chi-square gate on the 6-dof normalised innovation, Joseph form, attitude reset.
+// Update: chi-square gate on the 6-dof normalised innovation, Joseph form, attitude reset;
+// gate lock-out recovery after gate_recovery_samples consecutive rejections (ekf_params.hpp).
 // Tuning knob: DisturbanceEkfParams::disturbance_time_constant_s, see ekf_params.hpp.
 //
 // predict()/update_*() are noexcept, never allocate, never block; fixed-size Eigen only.
@@ -58,6 +59,7 @@ EkfNominal ekf_process_step(const RigidBodyParams& P, const EkfNominal& x, const
 enum class EkfUpdateResult : std::uint8_t {
   kAccepted = 0,
   kRejectedGate,     // normalised innovation above the chi-square gate (outlier)
+  kAcceptedRecovery, // fused without the gate during a lock-out recovery
   kRejectedNaN,      // non-finite measurement
   kRejectedNumeric,  // innovation covariance not PD or the update produced a non-finite state
 };
@@ -68,6 +70,8 @@ struct EkfCounters {
                                       // previous predict() (the first after reset() excluded)
   std::uint64_t accepted{0};          // pose and twist updates fused
   std::uint64_t rejected_gate{0};
+  std::uint64_t gate_recoveries{0};   // lock-outs detected (covariance re-inflated)
+  std::uint64_t accepted_recovery{0}; // samples fused ungated during a recovery
   std::uint64_t rejected_nan{0};
   std::uint64_t rejected_numeric{0};
   std::uint64_t rejected_input{0};    // non-finite wrench (last good one used) or bad dt
@@ -107,7 +111,12 @@ class DisturbanceEkf {
 
  private:
   // Generic 6-row update selecting the 3-blocks at offsets i0 and i1.
-  EkfUpdateResult update6(const Vec6& r, int i0, int i1, const Mat6& R, double& nis) noexcept;
+  struct Channel {
+    int consecutive_rejections{0};
+    bool recovering{false};
+  };
+  EkfUpdateResult update6(const Vec6& r, int i0, int i1, const Mat6& R, double& nis,
+                          Channel& ch) noexcept;
 
   RigidBodyParams model_;
   DisturbanceEkfParams params_;
@@ -122,6 +131,9 @@ class DisturbanceEkf {
   bool measured_since_predict_{false};
   double nis_pose_{0.0};
   double nis_twist_{0.0};
+  Channel pose_ch_;
+  Channel twist_ch_;
+  Vec18 prior_var_{Vec18::Zero()};
   EkfCounters counters_;
 };
 

@@ -2,24 +2,23 @@
 // Tunable numbers of the disturbance EKF (paper section III-C), parsed from the `ekf:` section
 // of config/omav.yaml by app/config/ekf_config. Plain data; the defaults are the shipped tuning.
 //
-// The one response knob is `disturbance_time_constant_s` (τ_d). It sets the disturbance
-// process noise of eq. (17) (a random walk, ẋ_Δ = w_Δ) so that, per axis, the steady-state
-// velocity→disturbance loop of the filter has natural frequency 1/τ_d:
-//     q_Δa = r_v / τ_d⁴,   r_v = σ_v² / f_meas          (acceleration units, (m/s²)²/s)
-//     Q_Δf = m² q_Δa I                                   (N²/s, world frame)
-//     q_Δα = r_ω / τ_d⁴,   r_ω = σ_ω² / f_meas,   Q_Δτ = J (q_Δα I) Jᵀ   (N²m²/s, body)
-// Derivation: for v̇ = a_Δ + w_a, ȧ_Δ = w_Δ, y = v + n the continuous Riccati equation gives
-// closed-loop poles s² + 2ζω_n s + ω_n² with ω_n = (q_Δa / r_v)^{1/4} exactly (ζ = 1/√2 when
-// q_a = 0, larger otherwise). Position measurements make the real loop somewhat faster;
-// tools/ekf_sweep measures the actual step-convergence time and estimate noise versus τ_d.
-// Smaller τ_d: faster disturbance estimate, noisier. Larger τ_d: smoother, slower.
+// The one response knob is `disturbance_time_constant_s` (τ_d): the time constant of the
+// slowest mode of the filter's velocity→disturbance loop (and rate→torque loop), per axis. The
+// disturbance random-walk PSDs of eq. (17) are derived from it in closed form
+// (disturbance_tuning.hpp), given the white model noise and the measurement noise
+// r = σ² / f_meas:
+//     Q_Δf = m² q_Δa(τ_d, q_a, σ_v²/f) I    (N²/s, world)
+//     Q_Δτ = q_Δα(τ_d, q_α, σ_ω²/f) J Jᵀ    (N²m²/s, body)
+// Smaller τ_d: faster disturbance estimate, noisier. Larger τ_d: smoother, slower. Position
+// measurements make the real filter somewhat faster than τ_d; tools/ekf_sweep measures the
+// actual step-convergence time and estimate noise versus τ_d.
 
 namespace omav {
 
 struct DisturbanceEkfParams {
   // Process noise: square roots of continuous white-noise PSDs on the derivatives.
-  double accel_noise_m_s2_rt_s{0.05};         // unmodelled body acceleration, (m/s²)/√Hz
-  double ang_accel_noise_rad_s2_rt_s{0.1};    // unmodelled body angular accel., (rad/s²)/√Hz
+  double accel_noise_m_s2_rt_s{0.01};         // unmodelled body acceleration, (m/s²)/√Hz
+  double ang_accel_noise_rad_s2_rt_s{0.02};    // unmodelled body angular accel., (rad/s²)/√Hz
 
   // Measurement noise: standard deviation of one sample, per axis (eq. 18-19). Defaults are
   // the simulated state input's (config/omav.yaml sim.noise).
@@ -35,6 +34,12 @@ struct DisturbanceEkfParams {
   // Chi-square gate: probability of the 6-dof acceptance region for a pose or a twist
   // innovation (0.9999 → NIS threshold 27.86). Measurements outside are rejected and counted.
   double gate_probability{0.9999};
+  // Gate lock-out recovery: after this many CONSECUTIVE gate rejections of one channel (pose or
+  // twist) the filter assumes its own state, not the sensor, is wrong (e.g. a disturbance step
+  // the random-walk model could not follow): it re-inflates the covariance of that channel's
+  // states and of the disturbances by the initial prior and fuses that channel without the
+  // gate until a sample passes the gate again. Isolated outliers are still rejected.
+  int gate_recovery_samples{5};
 
   // A state measurement older than this (relative to the filter time) is late: prediction only.
   double max_measurement_age_s{0.05};

@@ -12,6 +12,7 @@ ekf:
   disturbance_time_constant_s: 0.3
   nominal_measurement_rate_hz: 250
   gate_probability: 0.999
+  gate_recovery_samples: 7
   max_measurement_age_s: 0.04
   process_noise:
     accel_m_s2_rt_s: 0.07
@@ -53,6 +54,7 @@ TEST(EkfConfig, ParsesEveryFieldAndConvertsDegrees) {
   EXPECT_DOUBLE_EQ(p.disturbance_time_constant_s, 0.3);
   EXPECT_DOUBLE_EQ(p.nominal_measurement_rate_hz, 250.0);
   EXPECT_DOUBLE_EQ(p.gate_probability, 0.999);
+  EXPECT_EQ(p.gate_recovery_samples, 7);
   EXPECT_DOUBLE_EQ(p.max_measurement_age_s, 0.04);
   EXPECT_DOUBLE_EQ(p.accel_noise_m_s2_rt_s, 0.07);
   EXPECT_DOUBLE_EQ(p.ang_accel_noise_rad_s2_rt_s, 0.0);
@@ -106,6 +108,10 @@ TEST(EkfConfig, RatesGateAndAgeAreRangeChecked) {
                "ekf.gate_probability", "in [0.9,");
   expect_error(replace(kGood, "gate_probability: 0.999", "gate_probability: 0.5"),
                "ekf.gate_probability", "in [0.9,");
+  expect_error(replace(kGood, "gate_recovery_samples: 7", "gate_recovery_samples: 0"),
+               "ekf.gate_recovery_samples", "an integer in [1, 1000]");
+  expect_error(replace(kGood, "gate_recovery_samples: 7", "gate_recovery_samples: 2.5"),
+               "ekf.gate_recovery_samples", "an integer");
   expect_error(replace(kGood, "max_measurement_age_s: 0.04", "max_measurement_age_s: 0"),
                "ekf.max_measurement_age_s", "a positive number");
 }

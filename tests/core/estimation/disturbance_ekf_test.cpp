@@ -107,15 +107,18 @@ TEST(DisturbanceEkf, GateIsTheChiSquareQuantileOfSixDof) {
 TEST(DisturbanceEkf, KnobSetsDisturbanceNoiseFromVelocityNoiseAndTimeConstant) {
   DisturbanceEkfParams p;
   p.disturbance_time_constant_s = 0.5;
+  p.accel_noise_m_s2_rt_s = 0.0;  // no white model noise: ω_n² = 2/τ², q_Δa = 4 r / τ⁴
+  p.ang_accel_noise_rad_s2_rt_s = 0.0;
   p.velocity_std_m_s = 0.02;
   p.rate_std_rad_s = 0.01;
   p.nominal_measurement_rate_hz = 100.0;
   const RigidBodyParams P = model();
   const DisturbanceEkf ekf(P, p);
-  // q_Δa = σ_v²/f/τ⁴ = 4e-4/100/0.0625 = 6.4e-5; Q_Δf = m² q_Δa.
-  EXPECT_NEAR(ekf.process_noise_psd()(EkfIdx::kDf, EkfIdx::kDf), 4.5 * 4.5 * 6.4e-5, 1e-15);
+  // r_v = 4e-4/100 = 4e-6: q_Δa = 4·4e-6/0.0625 = 2.56e-4; Q_Δf = m² q_Δa.
+  EXPECT_NEAR(ekf.process_noise_psd()(EkfIdx::kDf, EkfIdx::kDf), 4.5 * 4.5 * 2.56e-4, 1e-15);
+  // r_ω = 1e-6: q_Δα = 6.4e-5; Q_Δτ = q_Δα J Jᵀ.
   const Mat3 Qt = ekf.process_noise_psd().block<3, 3>(EkfIdx::kDt, EkfIdx::kDt);
-  EXPECT_NEAR((Qt - 1.6e-5 * P.J_B_kg_m2 * P.J_B_kg_m2).norm(), 0.0, 1e-18);
+  EXPECT_NEAR((Qt - 6.4e-5 * P.J_B_kg_m2 * P.J_B_kg_m2).norm(), 0.0, 1e-18);
 }
 
 TEST(DisturbanceEkf, CovarianceStaysSymmetricPositiveDefinite) {

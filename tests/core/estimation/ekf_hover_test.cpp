@@ -106,5 +106,50 @@ TEST(EkfHover, OutliersAreRejectedCountedAndTrackingContinues) {
   EXPECT_EQ(c.rejected_gate - before.rejected_gate, 3u);  // no spurious rejections after
 }
 
+TEST(EkfHover, DisturbanceStepTripsTheGateLockOutRecoveryAndReconverges) {
+  // A sudden 2 N / 0.3 N·m step is far outside what the random-walk model (eq. 17) expects:
+  // the innovations exceed the gate for consecutive samples. Without recovery the filter would
+  // reject every later sample (prediction only, the vehicle drifts off); with it the lock-out
+  // is detected, P re-inflated and the estimate re-converges.
+  ekfsim::HoverSim s(issue_case(3));
+  while (s.t_s() < 3.0) s.step();
+  ASSERT_EQ(s.ekf().counters().gate_recoveries, 0u);
+  Disturbance d = issue_case(3).d_true;
+  d.df_W_N += Vec3(2.0, 0.0, 0.0);
+  d.dtau_B_Nm += Vec3(0.0, 0.0, 0.3);
+  s.set_true_disturbance(d);
+  double max_pos_err = 0.0;
+  while (s.t_s() < 4.0) {
+    s.step();
+    max_pos_err = std::max(max_pos_err, s.truth().x.p_W_m.norm());
+  }
+  EXPECT_GE(s.ekf().counters().gate_recoveries, 1u);
+  while (s.t_s() < 6.0) {
+    s.step();
+    max_pos_err = std::max(max_pos_err, s.truth().x.p_W_m.norm());
+    EXPECT_LE(force_error(s), 0.05 * s.effective_disturbance().df_W_N.norm()) << s.t_s();
+    EXPECT_LE(torque_error(s), 0.05 * s.effective_disturbance().dtau_B_Nm.norm()) << s.t_s();
+  }
+  std::cout << "step: " << s.ekf().counters().gate_recoveries << " lock-out recoveries, "
+            << s.ekf().counters().accepted_recovery << " ungated samples, max position error "
+            << max_pos_err << " m\n";
+  EXPECT_LT(max_pos_err, 0.2);
+}
+
+TEST(EkfHover, WithoutLockOutRecoveryTheSameStepLocksTheFilterOut) {
+  // Negative control for the test above: recovery disabled (1000 samples = 5 s).
+  ekfsim::HoverSimConfig c = issue_case(3);
+  c.ekf.gate_recovery_samples = 1000;
+  ekfsim::HoverSim s(c);
+  while (s.t_s() < 3.0) s.step();
+  Disturbance d = c.d_true;
+  d.df_W_N += Vec3(2.0, 0.0, 0.0);
+  d.dtau_B_Nm += Vec3(0.0, 0.0, 0.3);
+  s.set_true_disturbance(d);
+  while (s.t_s() < 4.0) s.step();
+  EXPECT_GT(s.ekf().counters().rejected_gate, 150u);  // nearly every sample of the last second
+  EXPECT_GT(torque_error(s), 0.05 * s.effective_disturbance().dtau_B_Nm.norm());
+}
+
 }  // namespace
 }  // namespace omav
