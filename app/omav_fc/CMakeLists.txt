@@ -3,7 +3,7 @@
 # ThreadSanitizer the lock interposer would hide locks from TSan, so it is left out there.
 find_package(CLI11 REQUIRED)
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(OMAV_SANITIZE)
+if(OMAV_SANITIZE MATCHES "thread")
   list(FILTER _srcs EXCLUDE REGEX "rt_hooks\\.cpp$")
 endif()
 add_executable(omav_fc ${_srcs})

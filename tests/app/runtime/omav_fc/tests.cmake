@@ -1,0 +1,5 @@
+# omav_fc end-to-end tests run the real binaries (omav_fc, and omav_sim for the RMSE
+# comparison); make sure they are built first.
+if(TARGET app_runtime_omav_fc_omav_fc_test)
+  add_dependencies(app_runtime_omav_fc_omav_fc_test omav_fc omav_sim)
+endif()
