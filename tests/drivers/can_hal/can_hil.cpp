@@ -21,6 +21,7 @@
 #include "app/config/can_config.hpp"
 #include "app/omav_can/can_text.hpp"
 #include "drivers/can_hal/can_actuator_output.hpp"
+#include "drivers/can_hal/can_hal.hpp"
 #include "drivers/dronecan/messages.hpp"
 #include "drivers/dronecan/reassembler.hpp"
 #include "drivers/socketcan/socketcan.hpp"
@@ -207,6 +208,78 @@ int check(const ch::CanActuatorParams& p, const std::string& log, long ticks) {
   return pass ? 0 : 1;
 }
 
+// Closed telemetry loop against can_plant_emulator: the CAN HAL (CanHal bundle with its
+// receive thread) commands at 200 Hz; the emulator's esc/actuator Status must keep the health
+// OK after a warm-up and the reported tilt must track the commanded one; with an ESC made
+// silent by the emulator at fault_at, the health must report exactly that ESC and write()
+// must return kBusError (the runtime's failsafe input) until the end.
+int loop(const omav::config::CanConfig& cfg, const std::string& iface, double seconds, int fifo, int silent_slot,
+         double fault_at) {
+  ch::CanActuatorParams p = cfg.actuators;
+  p.iface = iface;
+  MonoClock clk;
+  ch::CanHal hal;
+  std::string err, warn;
+  const int rx_prio = std::getenv("OMAV_RX_FIFO") ? std::atoi(std::getenv("OMAV_RX_FIFO")) : cfg.rx_fifo_priority;
+  if (!hal.open(p, rx_prio, clk, &err, &warn)) {
+    std::cerr << "can_hil loop: " << err << "\n";
+    return 2;
+  }
+  if (!warn.empty()) std::cerr << "can_hil loop: " << warn << "\n";
+  if (fifo > 0) {
+    sched_param sp{};
+    sp.sched_priority = fifo;
+    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  }
+  const long ticks = std::lround(seconds * kRateHz);
+  const double warmup_s = 1.0, settle_s = 0.5;
+  long healthy_before = 0, checked_before = 0, faulted_after = 0, checked_after = 0, wrong_fault = 0, bus_after = 0;
+  double max_tilt_err = 0;
+  std::int64_t next = mono_ns() + kPeriodNs;
+  const std::int64_t t0 = mono_ns();
+  for (long k = 0; k < ticks; ++k) {
+    timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    next += kPeriodNs;
+    auto c = command_for(k, p);
+    for (int u = 0; u < p.n_servos; ++u)  // slow tilts: within the servo rate limit
+      c.tilt_rad[static_cast<std::size_t>(u)] = 0.5 * std::sin(2 * M_PI * (0.2 * static_cast<double>(k) / kRateHz + u / 6.0));
+    const auto st = hal.output().write(c);
+    const double t = static_cast<double>(mono_ns() - t0) * 1e-9;
+    const auto h = hal.health(mono_ns());
+    const bool before = silent_slot < 0 || t < fault_at;
+    if (t > warmup_s && before) {
+      ++checked_before;
+      healthy_before += h.ok;
+      if (h.ok) max_tilt_err = std::max(max_tilt_err, h.max_tilt_error_rad);
+    }
+    if (silent_slot >= 0 && t > fault_at + settle_s) {
+      ++checked_after;
+      faulted_after += (h.faults & ch::kEscSilent) != 0 && h.escs_silent == 1;
+      wrong_fault += (h.faults & ~static_cast<std::uint32_t>(ch::kEscSilent)) != 0;
+      bus_after += st == omav::hal::OutputStatus::kBusError;
+    }
+  }
+  const auto rx = hal.rx();
+  const auto e0 = hal.telemetry().esc(0);
+  std::printf("loop: ticks=%ld healthy_before=%ld/%ld faulted_after=%ld/%ld wrong_faults=%ld bus_error_after=%ld "
+              "max_tilt_err_rad=%.3f rx_frames=%llu rx_transfers=%llu crc=%llu toggle=%llu malformed=%llu "
+              "esc0_rpm=%d\n",
+              ticks, healthy_before, checked_before, faulted_after, checked_after, wrong_fault, bus_after,
+              max_tilt_err, static_cast<unsigned long long>(rx.frames), static_cast<unsigned long long>(rx.transfers),
+              static_cast<unsigned long long>(rx.crc_errors), static_cast<unsigned long long>(rx.toggle_errors),
+              static_cast<unsigned long long>(rx.malformed), e0.rpm);
+  // Healthy (allowing 2 % of ticks for scheduling hiccups under UML), tilt tracked within the
+  // servo lag (0.5 rad·2π·0.2 Hz ≈ 0.63 rad/s · ~40 ms lag + telemetry age ≈ 0.1 rad).
+  bool pass = checked_before > 0 && healthy_before >= checked_before * 98 / 100 && max_tilt_err < 0.15 &&
+              rx.crc_errors == 0 && rx.toggle_errors == 0;
+  if (silent_slot >= 0) pass = pass && checked_after > 0 && faulted_after == checked_after && wrong_fault == 0 &&
+                               bus_after == checked_after;
+  std::printf("%s\n", pass ? "PASS" : "FAIL");
+  hal.close();
+  return pass ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -219,10 +292,16 @@ int main(int argc, char** argv) {
       const auto cfg = omav::config::parse_can(omav::config::YamlNode::load_file(argv[2]));
       return check(cfg.actuators, argv[3], std::atol(argv[4]));
     }
+    if ((argc == 6 || argc == 8) && std::string(argv[1]) == "loop") {
+      const auto cfg = omav::config::parse_can(omav::config::YamlNode::load_file(argv[2]));
+      return loop(cfg, argv[3], std::atof(argv[4]), std::atoi(argv[5]), argc == 8 ? std::atoi(argv[6]) : -1,
+                  argc == 8 ? std::atof(argv[7]) : 0.0);
+    }
   } catch (const std::exception& e) {
     std::cerr << "can_hil: " << e.what() << "\n";
     return 2;
   }
-  std::cerr << "usage: can_hil send CONFIG IFACE SECONDS FIFO_PRIO | can_hil check CONFIG LOG TICKS\n";
+  std::cerr << "usage: can_hil send CONFIG IFACE SECONDS FIFO_PRIO | can_hil check CONFIG LOG TICKS |\n"
+               "       can_hil loop CONFIG IFACE SECONDS FIFO_PRIO [SILENT_ESC_SLOT FAULT_AT_S]\n";
   return 2;
 }

@@ -16,3 +16,10 @@ add_test(NAME drivers_vcan_run_passthrough
          COMMAND sh -c "out=$(${PROJECT_SOURCE_DIR}/tools/vcan-run sh -c 'ip link show vcan0 >/dev/null && cat /proc/sys/kernel/sched_rt_runtime_us; echo to-stderr >&2; exit 3' 2>/dev/null); rc=$?; echo \"out=$out rc=$rc\"; [ \"$out\" = \"-1\" ] || [ \"$out\" = \"$(cat /proc/sys/kernel/sched_rt_runtime_us)\" ] || exit 1; [ $rc = 3 ]")
 set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOUT 120
                      ENVIRONMENT "OMAV_VCAN_TIMEOUT=100")
+
+# Not in ctest yet: hil_telemetry.sh (CAN HAL health against can_plant_emulator, silent-ESC
+# fault). Under User-Mode Linux on a loaded 2-core host the single guest CPU cannot carry
+# 200 Hz x 8 command frames plus the emulator's physics and ~1200 telemetry frames/s, so the
+# HAL sees telemetry gaps and the health check cannot pass; run it by hand on a host with vcan:
+#   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
+#       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0

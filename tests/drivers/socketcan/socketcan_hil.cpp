@@ -167,3 +167,72 @@ TEST(SocketCanHil, RecreatedInterfaceIsRebound) {
   ASSERT_TRUE(receive_within(rx, f, 500));
   EXPECT_EQ(f.data[0], 9);
 }
+
+// The CAN HAL shares one socket between the 200 Hz sender and its receive thread: telemetry
+// from another node must all arrive while the HAL is sending.
+#include <thread>
+
+#include "drivers/can_hal/can_hal.hpp"
+#include "drivers/dronecan/messages.hpp"
+#include "drivers/dronecan/transfer.hpp"
+
+namespace {
+struct MonoClock : omav::hal::Clock {
+  std::int64_t now_ns() const noexcept override { return mono_ns(); }
+};
+}  // namespace
+
+TEST(SocketCanHil, CanHalReceivesTelemetryWhileSending) {
+  namespace ch = omav::drivers::can_hal;
+  ch::CanActuatorParams p;
+  p.iface = kIf;
+  p.n_rotors = 12;
+  p.n_esc_slots = 12;
+  for (int r = 0; r < 12; ++r) {
+    p.esc_index[static_cast<std::size_t>(r)] = r;
+    p.direction[static_cast<std::size_t>(r)] = 1;
+  }
+  p.n_servos = 6;
+  for (int u = 0; u < 6; ++u) {
+    p.actuator_id[static_cast<std::size_t>(u)] = u;
+    p.servo_sign[static_cast<std::size_t>(u)] = 1;
+  }
+  p.telemetry_required = false;
+  MonoClock clk;
+  ch::CanHal hal;
+  std::string err;
+  ASSERT_TRUE(hal.open(p, 0, clk, &err)) << err;
+  sc::SocketCan esc;
+  sc::SocketCanConfig c;
+  c.iface = kIf;
+  ASSERT_TRUE(esc.open(c, &err)) << err;
+  omav::hal::ActuatorCommand cmd;
+  cmd.armed = true;
+  cmd.n_rotors = 12;
+  cmd.n_units = 6;
+  dc::TransferIdCounter tid;
+  constexpr int kN = 60;
+  for (int i = 0; i < kN; ++i) {
+    (void)hal.output().write(cmd);
+    dc::EscStatus s;
+    s.esc_index = static_cast<std::uint8_t>(i % 12);
+    s.rpm = 1000 + i;
+    std::uint8_t buf[dc::kMaxPayloadBytes];
+    dc::CanFrame fr[dc::kMaxFramesPerTransfer];
+    const std::size_t k = dc::make_frames({&dc::kEscStatus, 16, 33, tid.next()}, buf, dc::encode(s, buf, sizeof buf),
+                                          0, fr, dc::kMaxFramesPerTransfer);
+    for (std::size_t j = 0; j < k; ++j) ASSERT_EQ(esc.try_send(fr[j]), sc::TxResult::kSent);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::int64_t end = mono_ns() + 2'000'000'000;
+  while (hal.rx().transfers < static_cast<std::uint64_t>(kN) && mono_ns() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto snap = hal.rx();
+  EXPECT_EQ(snap.transfers, static_cast<std::uint64_t>(kN))
+      << "frames=" << snap.frames << " crc=" << snap.crc_errors << " toggle=" << snap.toggle_errors
+      << " malformed=" << snap.malformed << " missed_start=" << snap.missed_start << " gaps=" << snap.tid_gaps
+      << " sock_rx=" << hal.socket().counters().rx_frames.load() << " kernel_drops=" << hal.socket().counters().rx_kernel_drops.load();
+  EXPECT_EQ(hal.rx().crc_errors, 0u);
+  EXPECT_EQ(hal.telemetry().esc((kN - 1) % 12).rpm, 1000 + kN - 1);
+  hal.close();
+}

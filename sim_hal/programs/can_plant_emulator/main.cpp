@@ -1,0 +1,259 @@
+// can_plant_emulator: stands on the other end of the CAN bus as the vehicle's ESCs and tilt
+// servos (issue 6). It decodes uavcan.equipment.esc.RawCommand and actuator.ArrayCommand
+// from omav_fc's node, drives the simulated plant (sim_hal/plant, config `sim:`) in real
+// time, publishes uavcan.equipment.esc.Status (one node per ESC) and actuator.Status (one
+// node per servo) and streams the plant's state to omav_fc over loopback UDP (packet format:
+// drivers/udp_state/state_packet.hpp; stamp_ns is this process's CLOCK_MONOTONIC).
+//
+//   can_plant_emulator [--config FILE] [--iface vcan0] [--state-port 47800] [--duration S]
+//                      [--telemetry-hz 20] [--start X,Y,Z] [--silent-esc SLOT --fault-at S]
+//                      [--esc-errors SLOT] [--fifo PRIO]
+//
+// Inverse maps (config `can:`): rotor r's speed = inverse raw map of
+// RawCommand.cmd[esc_index[r]] · direction[r]; unit u's tilt = (position(actuator_id[u]) −
+// offset[u]) · sign[u]. All raw commands zero = disarmed. ESC node ids: esc_node_base + slot,
+// servo node ids: servo_node_base + u (defaults 10 and 40).
+#include <CLI/CLI.hpp>
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "app/config/can_config.hpp"
+#include "app/config/sim_config.hpp"
+#include "app/config/vehicle_config.hpp"
+#include "drivers/dronecan/messages.hpp"
+#include "drivers/dronecan/reassembler.hpp"
+#include "drivers/dronecan/transfer.hpp"
+#include "drivers/socketcan/socketcan.hpp"
+#include "drivers/udp_state/udp_state.hpp"
+#include "sim_hal/plant/plant.hpp"
+
+namespace dc = omav::drivers::dronecan;
+
+namespace {
+
+std::int64_t mono_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+struct Publisher {
+  omav::drivers::socketcan::SocketCan& can;
+  std::uint64_t frames{0}, dropped{0};
+  std::array<dc::TransferIdCounter, 128> tid{};
+  void publish(const dc::DataType& t, std::uint8_t node, const std::uint8_t* p, std::size_t n) {
+    dc::CanFrame f[dc::kMaxFramesPerTransfer];
+    const std::size_t k = dc::make_frames({&t, 16, node, tid[node].next()}, p, n, 0, f, dc::kMaxFramesPerTransfer);
+    for (std::size_t i = 0; i < k; ++i) {
+      if (can.try_send(f[i]) != omav::drivers::socketcan::TxResult::kSent) {
+        ++dropped;
+        return;
+      }
+      ++frames;
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"can_plant_emulator: simulated ESCs, servos and plant on a CAN bus"};
+  std::string config = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml", iface = "vcan0", start = "0,0,0";
+  int port = 47800, silent_esc = -1, esc_errors = -1, fifo = 0, esc_node_base = 10, servo_node_base = 40;
+  double duration = 0, telemetry_hz = 20, fault_at = 0;
+  app.add_option("--config", config, "configuration file");
+  app.add_option("--iface", iface, "CAN interface");
+  app.add_option("--state-port", port, "UDP port of omav_fc's state input on 127.0.0.1")->check(CLI::Range(1, 65535));
+  app.add_option("--duration", duration, "stop after S seconds (0: until killed)");
+  app.add_option("--telemetry-hz", telemetry_hz, "esc/actuator Status rate per device")->check(CLI::Range(1.0, 200.0));
+  app.add_option("--start", start, "initial position X,Y,Z [m] (the scenario's reference start)");
+  app.add_option("--silent-esc", silent_esc, "fault: this ESC slot stops reporting at --fault-at");
+  app.add_option("--esc-errors", esc_errors, "fault: this ESC slot's error_count rises from --fault-at");
+  app.add_option("--fault-at", fault_at, "fault start [s]");
+  app.add_option("--fifo", fifo, "SCHED_FIFO priority (0: off)")->check(CLI::Range(0, 99));
+  app.add_option("--esc-node-base", esc_node_base)->check(CLI::Range(1, 100));
+  app.add_option("--servo-node-base", servo_node_base)->check(CLI::Range(1, 100));
+  CLI11_PARSE(app, argc, argv);
+
+  omav::config::CanConfig cc;
+  omav::sim::PlantParams pp;
+  try {
+    const auto root = omav::config::YamlNode::load_file(config);
+    const auto vehicle = omav::config::parse_vehicle(root);
+    pp = omav::config::parse_sim(root, vehicle, true);
+    cc = omav::config::parse_can(root);
+  } catch (const std::exception& e) {
+    std::cerr << "can_plant_emulator: " << e.what() << "\n";
+    return 2;
+  }
+  const auto& p = cc.actuators;
+  omav::sim::Plant plant(pp);
+  omav::RigidBodyState x0;
+  if (std::sscanf(start.c_str(), "%lf,%lf,%lf", &x0.p_W_m.x(), &x0.p_W_m.y(), &x0.p_W_m.z()) != 3) {
+    std::cerr << "can_plant_emulator: --start: expected X,Y,Z\n";
+    return 2;
+  }
+  plant.reset(x0);
+
+  omav::drivers::socketcan::SocketCan can;
+  omav::drivers::socketcan::SocketCanConfig sc;
+  sc.iface = iface;
+  sc.accept_type_ids[0] = dc::kEscRawCommand.id;
+  sc.accept_type_ids[1] = dc::kActuatorArrayCommand.id;
+  sc.n_accept = 2;
+  std::string err;
+  if (!can.open(sc, &err)) {
+    std::cerr << "can_plant_emulator: " << err << "\n";
+    return 1;
+  }
+  omav::drivers::udp_state::UdpStateSender state_out;
+  if (!state_out.open(static_cast<std::uint16_t>(port), &err)) {
+    std::cerr << "can_plant_emulator: " << err << "\n";
+    return 1;
+  }
+  if (fifo > 0) {
+    sched_param sp{};
+    sp.sched_priority = fifo;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) std::cerr << "can_plant_emulator: SCHED_FIFO refused\n";
+  }
+
+  dc::Reassembler rx;
+  Publisher pub{can};
+  omav::hal::ActuatorCommand cmd;
+  cmd.n_rotors = p.n_rotors;
+  cmd.n_units = p.n_servos;
+  cmd.armed = false;
+  for (int u = 0; u < p.n_servos; ++u) cmd.tilt_rad[static_cast<std::size_t>(u)] = plant.tilt_rad()[static_cast<std::size_t>(u)];
+  plant.set_command(cmd);
+
+  const auto step_ns = static_cast<std::int64_t>(1e9 / pp.physics_rate_hz);
+  const auto state_every = std::max<long>(1, std::lround(pp.physics_rate_hz / pp.state_rate_hz));
+  const auto telem_every = std::max<long>(1, std::lround(pp.physics_rate_hz / telemetry_hz));
+  std::uint64_t raw_rx = 0, arr_rx = 0, bad_payload = 0, foreign = 0, states = 0;
+  std::uint32_t seq = 0, injected_errors = 0;
+  const std::int64_t t0 = mono_ns();
+  std::int64_t next = t0;
+  // One wake-up per state period (200 Hz): drain the bus, step the physics
+  // physics_rate/state_rate times, send the state; telemetry every telem_every steps. Few
+  // syscalls per wake-up matter under User-Mode Linux, where each one is a host round trip.
+  for (long k = 0;;) {
+    const double t = static_cast<double>(k) / pp.physics_rate_hz;
+    if (duration > 0 && t >= duration) break;
+    // 1. Commands.
+    dc::CanFrame f;
+    while (can.try_receive(f)) {
+      dc::RxTransfer tr;
+      if (!rx.accept(f, f.stamp_ns, tr)) continue;
+      if (tr.source_node != p.node_id) {
+        ++foreign;
+        continue;
+      }
+      if (tr.type->id == dc::kEscRawCommand.id) {
+        dc::RawCommand m;
+        if (!dc::decode(tr.payload, tr.length, m) || m.n != p.n_esc_slots) {
+          ++bad_payload;
+          continue;
+        }
+        ++raw_rx;
+        bool any = false;
+        for (int r = 0; r < p.n_rotors; ++r) {
+          const auto i = static_cast<std::size_t>(r);
+          const int raw = m.cmd[static_cast<std::size_t>(p.esc_index[i])] * p.direction[i];
+          any = any || raw != 0;
+          cmd.rotor_speed_rad_s[i] =
+              raw <= 0 ? 0.0
+                       : p.speed_min_rad_s + (raw - p.raw_min) * (p.speed_max_rad_s - p.speed_min_rad_s) /
+                                                 (p.raw_max - p.raw_min);
+        }
+        cmd.armed = any;
+      } else if (tr.type->id == dc::kActuatorArrayCommand.id) {
+        dc::ArrayCommand m;
+        if (!dc::decode(tr.payload, tr.length, m)) {
+          ++bad_payload;
+          continue;
+        }
+        ++arr_rx;
+        for (int j = 0; j < m.n; ++j) {
+          const auto& c = m.commands[static_cast<std::size_t>(j)];
+          for (int u = 0; u < p.n_servos; ++u) {
+            const auto i = static_cast<std::size_t>(u);
+            if (p.actuator_id[i] == c.actuator_id && c.command_type == 1 && std::isfinite(c.command_value))
+              cmd.tilt_rad[i] = (static_cast<double>(c.command_value) - p.servo_offset_rad[i]) * p.servo_sign[i];
+          }
+        }
+      }
+      plant.set_command(cmd);
+    }
+    // 2. Physics, with telemetry at its own rate.
+    for (long j = 0; j < state_every; ++j, ++k) {
+    plant.step();
+    if (k % telem_every == 0) {
+      std::uint8_t buf[dc::kMaxPayloadBytes];
+      const bool faulting = static_cast<double>(k) / pp.physics_rate_hz >= fault_at;
+      for (int r = 0; r < p.n_rotors; ++r) {
+        const auto i = static_cast<std::size_t>(r);
+        const int slot = p.esc_index[i];
+        if (faulting && slot == silent_esc) continue;
+        if (faulting && slot == esc_errors) ++injected_errors;
+        dc::EscStatus s;
+        const double w = plant.rotor_speed_rad_s()[i];
+        s.error_count = slot == esc_errors ? injected_errors : 0;
+        s.voltage_V = 16.0f;
+        s.current_A = static_cast<float>(2e-5 * w * w);
+        s.temperature_K = 310.0f;
+        s.rpm = static_cast<std::int32_t>(std::lround(w * 60.0 / (2 * M_PI))) * p.direction[i];
+        s.power_rating_pct = static_cast<std::uint8_t>(std::min(100.0, 100.0 * w / p.speed_max_rad_s));
+        s.esc_index = static_cast<std::uint8_t>(slot);
+        pub.publish(dc::kEscStatus, static_cast<std::uint8_t>(esc_node_base + slot), buf, dc::encode(s, buf, sizeof buf));
+      }
+      for (int u = 0; u < p.n_servos; ++u) {
+        const auto i = static_cast<std::size_t>(u);
+        dc::ActuatorStatus s;
+        s.actuator_id = static_cast<std::uint8_t>(p.actuator_id[i]);
+        s.position = static_cast<float>(p.servo_sign[i] * plant.tilt_rad()[i] + p.servo_offset_rad[i]);
+        s.speed = static_cast<float>(p.servo_sign[i] * plant.tilt_rate_rad_s()[i]);
+        s.force = 0.0f;
+        s.power_rating_pct = 127;
+        pub.publish(dc::kActuatorStatus, static_cast<std::uint8_t>(servo_node_base + u), buf, dc::encode(s, buf, sizeof buf));
+      }
+    }
+    }
+    // 3. State to omav_fc.
+    {
+      omav::hal::StateMeasurement m = plant.measure();
+      m.stamp_ns = mono_ns();
+      m.seq = ++seq;
+      if (state_out.send(m)) ++states;
+    }
+    if (seq % 200 == 0) can.service();
+    // 4. Real time.
+    next += step_ns * state_every;
+    const std::int64_t now = mono_ns();
+    if (next > now) {
+      timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    } else if (now - next > 100'000'000) {
+      next = now;  // more than 100 ms behind: do not try to catch up
+    }
+  }
+  const auto& c = rx.counters();
+  const auto& x = plant.state();
+  std::printf("emulator: rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
+              "telemetry_frames=%llu telemetry_dropped=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
+              "final_p_W=%.3f,%.3f,%.3f\n",
+              static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(can.counters().rx_frames.load()),
+              static_cast<unsigned long long>(can.counters().rx_errors.load()),
+              static_cast<unsigned long long>(raw_rx), static_cast<unsigned long long>(arr_rx),
+              static_cast<unsigned long long>(bad_payload), static_cast<unsigned long long>(foreign),
+              static_cast<unsigned long long>(states), static_cast<unsigned long long>(pub.frames),
+              static_cast<unsigned long long>(pub.dropped), static_cast<unsigned long long>(c.crc_errors),
+              static_cast<unsigned long long>(c.toggle_errors), static_cast<unsigned long long>(c.malformed),
+              x.p_W_m.x(), x.p_W_m.y(), x.p_W_m.z());
+  return 0;
+}
