@@ -159,7 +159,9 @@ TEST(DisturbanceEkf, PredictAndUpdateDoNotAllocate) {
     ekf.update_pose(Vec3(10.0, 0.0, 0.0), Quat::Identity());  // gated
     ekf.update_twist(Vec3::Constant(std::nan("")), Vec3::Zero());
   }
+  for (int k = 0; k < 10; ++k) ekf.update_twist(Vec3(5.0, 0.0, 0.0), Vec3::Zero());  // lock-out
   EXPECT_EQ(g.count(), 0u);
+  EXPECT_EQ(ekf.counters().gate_recoveries, 1u);  // the recovery path ran inside the guard
 }
 
 TEST(DisturbanceEkf, BadInputsAreRefusedAndCounted) {
