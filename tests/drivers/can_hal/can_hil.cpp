@@ -22,6 +22,7 @@
 #include "app/omav_can/can_text.hpp"
 #include "drivers/can_hal/can_actuator_output.hpp"
 #include "drivers/can_hal/can_hal.hpp"
+#include "drivers/dronecan/can_id.hpp"
 #include "drivers/dronecan/messages.hpp"
 #include "drivers/dronecan/reassembler.hpp"
 #include "drivers/socketcan/socketcan.hpp"
@@ -112,14 +113,16 @@ int send(const ch::CanActuatorParams& cfg, const std::string& iface, double seco
   return ok == ticks ? 0 : 1;
 }
 
-int check(const ch::CanActuatorParams& p, const std::string& log, long ticks) {
+// flood: other traffic (cangen) shares the bus; frames not from our node are counted as
+// foreign and skipped (as a kernel filter would), everything of ours must still decode.
+int check(const ch::CanActuatorParams& p, const std::string& log, long ticks, bool flood) {
   std::ifstream in(log);
   if (!in) {
     std::cerr << "can_hil check: cannot read " << log << "\n";
     return 2;
   }
   dc::Reassembler rx(1'000'000'000);
-  long k_raw = 0, k_arr = 0, frames = 0, bad = 0, lines = 0;
+  long k_raw = 0, k_arr = 0, n_raw = 0, n_arr = 0, frames = 0, bad = 0, lines = 0, foreign = 0;
   std::int64_t first_ns = 0, last_ns = 0, prev_raw_ns = 0, max_gap_ns = 0;
   double max_speed_err = 0, max_tilt_err = 0;
   std::string line;
@@ -135,14 +138,21 @@ int check(const ch::CanActuatorParams& p, const std::string& log, long ticks) {
     ++frames;
     if (first_ns == 0) first_ns = pl->time_ns;
     last_ns = pl->time_ns;
+    const auto fid = dc::parse_id(pl->frame.id);
+    if (fid.service || fid.source_node != p.node_id) {
+      ++foreign;
+      if (!flood) ++bad;
+      continue;
+    }
     dc::RxTransfer t;
     if (!rx.accept(pl->frame, pl->time_ns, t)) continue;
     if (t.source_node != p.node_id) ++bad;
     if (t.type->id == dc::kEscRawCommand.id) {
+      // Re-synchronise on the transfer id after lost transfers (fewer than 32 in a row).
+      k_raw += (t.transfer_id - (k_raw & 31)) & 31;
       dc::RawCommand m;
-      if (!dc::decode(t.payload, t.length, m) || m.n != p.n_esc_slots || t.transfer_id != (k_raw & 31) ||
-          t.priority != p.esc_priority) {
-        std::cerr << "tick " << k_raw << ": bad RawCommand transfer\n";
+      if (!dc::decode(t.payload, t.length, m) || m.n != p.n_esc_slots || t.priority != p.esc_priority) {
+        if (bad < 10) std::cerr << "tick " << k_raw << ": bad RawCommand transfer\n";
         ++bad;
       } else {
         const auto cmd = command_for(k_raw, p);
@@ -163,13 +173,15 @@ int check(const ch::CanActuatorParams& p, const std::string& log, long ticks) {
           }
         }
       }
-      if (k_raw > 0) max_gap_ns = std::max(max_gap_ns, t.stamp_ns - prev_raw_ns);
+      if (n_raw > 0) max_gap_ns = std::max(max_gap_ns, t.stamp_ns - prev_raw_ns);
       prev_raw_ns = t.stamp_ns;
       ++k_raw;
+      ++n_raw;
     } else if (t.type->id == dc::kActuatorArrayCommand.id) {
+      k_arr += (t.transfer_id - (k_arr & 31)) & 31;
       dc::ArrayCommand m;
-      if (!dc::decode(t.payload, t.length, m) || m.n != p.n_servos || t.transfer_id != (k_arr & 31)) {
-        std::cerr << "tick " << k_arr << ": bad ArrayCommand transfer\n";
+      if (!dc::decode(t.payload, t.length, m) || m.n != p.n_servos) {
+        if (bad < 10) std::cerr << "tick " << k_arr << ": bad ArrayCommand transfer\n";
         ++bad;
       } else {
         const auto cmd = command_for(k_arr, p);
@@ -188,19 +200,21 @@ int check(const ch::CanActuatorParams& p, const std::string& log, long ticks) {
         }
       }
       ++k_arr;
+      ++n_arr;
     }
   }
   const auto& c = rx.counters();
   const double dur = static_cast<double>(last_ns - first_ns) * 1e-9;
-  const long lost_raw = ticks - k_raw, lost_arr = ticks - k_arr;
+  const long lost_raw = ticks - n_raw, lost_arr = ticks - n_arr;
+  std::printf("foreign_frames=%ld ", foreign);
   std::printf("captured_frames=%ld transfers=%llu raw_commands=%ld array_commands=%ld expected=%ld lost_raw=%ld "
               "lost_array=%ld crc_errors=%llu toggle_errors=%llu malformed=%llu tid_gaps=%llu mismatches=%ld "
               "capture_s=%.3f frames_per_s=%.0f transfers_per_s=%.1f max_raw_gap_ms=%.2f "
               "max_speed_err_rad_s=%.4f max_tilt_err_rad=%.6f\n",
-              frames, static_cast<unsigned long long>(c.transfers), k_raw, k_arr, ticks, lost_raw, lost_arr,
+              frames, static_cast<unsigned long long>(c.transfers), n_raw, n_arr, ticks, lost_raw, lost_arr,
               static_cast<unsigned long long>(c.crc_errors), static_cast<unsigned long long>(c.toggle_errors),
               static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(c.tid_gaps), bad, dur,
-              dur > 0 ? static_cast<double>(frames) / dur : 0.0, dur > 0 ? static_cast<double>(k_raw) / dur : 0.0,
+              dur > 0 ? static_cast<double>(frames) / dur : 0.0, dur > 0 ? static_cast<double>(n_raw) / dur : 0.0,
               static_cast<double>(max_gap_ns) * 1e-6, max_speed_err, max_tilt_err);
   const bool pass = bad == 0 && lost_raw == 0 && lost_arr == 0 && c.crc_errors == 0 && c.toggle_errors == 0 &&
                     c.malformed == 0 && c.missed_start == 0;
@@ -288,9 +302,9 @@ int main(int argc, char** argv) {
       const auto cfg = omav::config::parse_can(omav::config::YamlNode::load_file(argv[2]));
       return send(cfg.actuators, argv[3], std::atof(argv[4]), std::atoi(argv[5]));
     }
-    if (argc == 5 && std::string(argv[1]) == "check") {
+    if ((argc == 5 || argc == 6) && std::string(argv[1]) == "check") {
       const auto cfg = omav::config::parse_can(omav::config::YamlNode::load_file(argv[2]));
-      return check(cfg.actuators, argv[3], std::atol(argv[4]));
+      return check(cfg.actuators, argv[3], std::atol(argv[4]), argc == 6 && std::string(argv[5]) == "flood");
     }
     if ((argc == 6 || argc == 8) && std::string(argv[1]) == "loop") {
       const auto cfg = omav::config::parse_can(omav::config::YamlNode::load_file(argv[2]));

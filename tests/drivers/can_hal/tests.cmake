@@ -23,3 +23,11 @@ set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOU
 # HAL sees telemetry gaps and the health check cannot pass; run it by hand on a host with vcan:
 #   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
 #       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
+
+# HIL (c), bus flood: the same 200 Hz traffic while cangen floods the bus with random frames.
+add_test(NAME drivers_can_hil_a_flood
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-run
+                 sh ${CMAKE_CURRENT_LIST_DIR}/hil_a.sh $<TARGET_FILE:can_hil>
+                 ${PROJECT_SOURCE_DIR}/config/omav.yaml ${OMAV_HIL_SECONDS} vcan0)
+set_tests_properties(drivers_can_hil_a_flood PROPERTIES LABELS "hil" TIMEOUT 240
+                     ENVIRONMENT "OMAV_VCAN_TIMEOUT=200;FLOOD=1")
