@@ -176,9 +176,20 @@ bool SocketCan::try_receive(dronecan::CanFrame& out) noexcept {
       continue;
     }
     f.id = cf.can_id & CAN_EFF_MASK;
-    // Kernel time is CLOCK_REALTIME; shift it onto CLOCK_MONOTONIC (hal::Clock base).
+    // Kernel time is CLOCK_REALTIME; shift it onto CLOCK_MONOTONIC (hal::Clock base) with an
+    // offset measured between two REALTIME reads and refreshed every 100 ms (cheap per frame;
+    // a sample whose bracket is wider than 50 µs, i.e. preempted, is not used).
     const std::int64_t mono = clock_ns(CLOCK_MONOTONIC);
-    f.stamp_ns = stamp_rt != 0 ? stamp_rt - (clock_ns(CLOCK_REALTIME) - mono) : mono;
+    if (offset_at_ns_ == 0 || mono - offset_at_ns_ > 100'000'000) {
+      const std::int64_t r1 = clock_ns(CLOCK_REALTIME);
+      const std::int64_t m = clock_ns(CLOCK_MONOTONIC);
+      const std::int64_t r2 = clock_ns(CLOCK_REALTIME);
+      if (r2 - r1 < 50'000 || offset_at_ns_ == 0) {
+        rt_minus_mono_ns_ = (r1 + (r2 - r1) / 2) - m;
+        offset_at_ns_ = m;
+      }
+    }
+    f.stamp_ns = stamp_rt != 0 ? stamp_rt - rt_minus_mono_ns_ : mono;
     counters_.rx_frames.fetch_add(1, std::memory_order_relaxed);
     out = f;
     return true;

@@ -90,6 +90,8 @@ class SocketCan {
   int ifindex_{0};
   SocketCanCounters counters_;
   std::uint32_t last_ovfl_{0};
+  std::int64_t rt_minus_mono_ns_{0};  // CLOCK_REALTIME − CLOCK_MONOTONIC (receive thread only)
+  std::int64_t offset_at_ns_{0};
 };
 
 }  // namespace omav::drivers::socketcan
