@@ -1,11 +1,13 @@
 // omav_can: DroneCAN bus tool for bringing up a vehicle, in the spirit of can-utils.
 //   omav_can encode TYPE [--node N] [--priority P] [--tid T] VALUES...   frames, one per line
 //   omav_can decode [--timeout-ms MS]          candump -L / cansend lines on stdin -> transfers
-//   omav_can monitor IFACE [--duration S] [--quiet]   live decode + per-subject rates
+//   omav_can monitor IFACE [--duration S] [--quiet] [--timeout-ms MS]   live decode + rates
+//                                                     (SIGINT/SIGTERM: summary, exit 0)
 // Errors (CRC, toggle, malformed, ...) are reported as "error: ..." lines, never fatal.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -21,6 +23,9 @@ namespace dc = omav::drivers::dronecan;
 namespace tool = omav::can_tool;
 
 namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_signal(int) { g_stop = 1; }
 
 int run_encode(const std::string& type, int node, int prio, int tid, const std::vector<std::string>& values) {
   const dc::DataType* t = nullptr;
@@ -84,7 +89,7 @@ int run_decode(int timeout_ms) {
   return 0;
 }
 
-int run_monitor(const std::string& iface, double duration_s, bool quiet) {
+int run_monitor(const std::string& iface, double duration_s, bool quiet, int timeout_ms) {
   omav::drivers::socketcan::SocketCan can;
   omav::drivers::socketcan::SocketCanConfig cfg;
   cfg.iface = iface;
@@ -93,13 +98,15 @@ int run_monitor(const std::string& iface, double duration_s, bool quiet) {
     std::cerr << "omav_can monitor: " << err << "\n";
     return 1;
   }
-  dc::Reassembler rx;
+  dc::Reassembler rx(static_cast<std::int64_t>(timeout_ms) * 1'000'000);
   std::map<std::pair<int, int>, std::uint64_t> counts, last;
   std::uint64_t bad_payloads = 0;
   using clk = std::chrono::steady_clock;
   const auto t0 = clk::now();
   auto next_rate = t0 + std::chrono::seconds(1);
-  for (;;) {
+  std::signal(SIGINT, on_signal);  // Ctrl-C / kill: print the summary and exit 0
+  std::signal(SIGTERM, on_signal);
+  while (g_stop == 0) {
     const auto now = clk::now();
     if (duration_s > 0 && now - t0 >= std::chrono::duration<double>(duration_s)) break;
     if (can.wait_readable(100)) {
@@ -154,9 +161,11 @@ int main(int argc, char** argv) {
   mon->add_option("IFACE", iface, "CAN interface")->required();
   mon->add_option("--duration", duration, "stop after S seconds (0: run until killed)");
   mon->add_flag("--quiet", quiet, "print rates and errors only");
+  int mon_timeout_ms = 100;
+  mon->add_option("--timeout-ms", mon_timeout_ms, "transfer timeout")->check(CLI::Range(1, 100000));
 
   CLI11_PARSE(app, argc, argv);
   if (enc->parsed()) return run_encode(type, node, prio, tid, values);
   if (dec->parsed()) return run_decode(timeout_ms);
-  return run_monitor(iface, duration, quiet);
+  return run_monitor(iface, duration, quiet, mon_timeout_ms);
 }
