@@ -36,6 +36,20 @@ set(OMAV_CROSS_DEPLOY_TARGETS omav_fc omav_can CACHE STRING
     "Onboard executables built and ELF-checked by the cross build (those that exist)")
 set(OMAV_CROSS_GTEST_FILTER "-*DeathTest*" CACHE STRING
     "gtest filter for emulated runs (death tests fork, which hangs under qemu-aarch64)")
+# Long closed-loop / Monte-Carlo cases (native: seconds; qemu: 0.5-2 min each) stay out of the
+# default emulated run so it takes about a minute: they prove algorithms, which the native
+# suite does; under emulation the point is aarch64 code generation and arithmetic, which
+# every other case of the same code exercises. OMAV_CROSS_FULL=ON (tools/omav cross --full)
+# runs them too.
+set(OMAV_CROSS_SLOW_CASES
+    "NmpcController.ClosedLoopFigureEight*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*"
+    CACHE STRING "gtest patterns left out of the emulated run unless OMAV_CROSS_FULL")
+option(OMAV_CROSS_FULL "Emulated run includes OMAV_CROSS_SLOW_CASES" OFF)
+set(_filter "${OMAV_CROSS_GTEST_FILTER}")
+if(NOT OMAV_CROSS_FULL AND OMAV_CROSS_SLOW_CASES)
+  set(_filter "${_filter}:${OMAV_CROSS_SLOW_CASES}")
+endif()
+file(WRITE ${CMAKE_BINARY_DIR}/cross-filter.txt "${_filter}\n")
 option(OMAV_CROSS_PER_CASE_TESTS
        "Keep gtest_discover_tests' per-case tests in the cross build (they include death tests)" OFF)
 
@@ -94,7 +108,7 @@ endforeach()
 foreach(_t ${_cross_tests})
   # A target name as COMMAND gets CMAKE_CROSSCOMPILING_EMULATOR prepended by CMake.
   add_test(NAME cross.run.${_t}
-           COMMAND ${_t} --gtest_filter=${OMAV_CROSS_GTEST_FILTER}
+           COMMAND ${_t} --gtest_filter=${_filter}
                    --gtest_output=json:${_results}/${_t}.json)
   set_tests_properties(cross.run.${_t} PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 240)
 endforeach()
@@ -132,3 +146,4 @@ file(WRITE ${CMAKE_BINARY_DIR}/cross-deploy.txt "${_lst}\n")
 message(STATUS "omav cross: CPU '${OMAV_AARCH64_CPU}', emulator '${CMAKE_CROSSCOMPILING_EMULATOR}'")
 message(STATUS "omav cross: onboard targets: ${_cross_deploy}")
 message(STATUS "omav cross: emulated tests: ${_cross_tests}")
+message(STATUS "omav cross: gtest filter: ${_filter}")
