@@ -236,3 +236,63 @@ TEST(SocketCanHil, CanHalReceivesTelemetryWhileSending) {
   EXPECT_EQ(hal.telemetry().esc((kN - 1) % 12).rpm, 1000 + kN - 1);
   hal.close();
 }
+
+// Interface down and back up while the CAN HAL writes at 200 Hz: writes report kBusError
+// while down (nothing blocks), and the receive thread's link service restores kOk after up.
+TEST(SocketCanHil, CanHalWritesRecoverAfterLinkDownUp) {
+  namespace ch = omav::drivers::can_hal;
+  ch::CanActuatorParams p;
+  p.iface = kIf;
+  p.n_rotors = 12;
+  p.n_esc_slots = 12;
+  for (int r = 0; r < 12; ++r) {
+    p.esc_index[static_cast<std::size_t>(r)] = r;
+    p.direction[static_cast<std::size_t>(r)] = 1;
+  }
+  p.n_servos = 6;
+  for (int u = 0; u < 6; ++u) {
+    p.actuator_id[static_cast<std::size_t>(u)] = u;
+    p.servo_sign[static_cast<std::size_t>(u)] = 1;
+  }
+  p.telemetry_required = false;
+  MonoClock clk;
+  ch::CanHal hal;
+  std::string err;
+  ASSERT_TRUE(hal.open(p, 0, clk, &err)) << err;
+  omav::hal::ActuatorCommand cmd;
+  cmd.armed = true;
+  cmd.n_rotors = 12;
+  cmd.n_units = 6;
+  int ok_before = 0, bus_while_down = 0, writes_down = 0;
+  for (int i = 0; i < 40; ++i) {
+    ok_before += hal.output().write(cmd) == omav::hal::OutputStatus::kOk;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  sh("ip link set vcan0 down");
+  for (int i = 0; i < 40; ++i) {
+    const std::int64_t t = mono_ns();
+    bus_while_down += hal.output().write(cmd) == omav::hal::OutputStatus::kBusError;
+    EXPECT_LT(mono_ns() - t, 50'000'000);  // never blocks (generous bound for UML)
+    ++writes_down;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  sh("ip link set vcan0 up");
+  const std::int64_t up_at = mono_ns();
+  std::int64_t recovered_after_ns = -1;
+  while (mono_ns() - up_at < 2'000'000'000) {
+    if (hal.output().write(cmd) == omav::hal::OutputStatus::kOk) {
+      recovered_after_ns = mono_ns() - up_at;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(ok_before, 40);
+  EXPECT_EQ(bus_while_down, writes_down);
+  ASSERT_GE(recovered_after_ns, 0) << "no recovery within 2 s";
+  std::printf("link up -> first kOk write: %.1f ms; link_down_events=%llu reopens=%llu\n",
+              static_cast<double>(recovered_after_ns) * 1e-6,
+              static_cast<unsigned long long>(hal.socket().counters().link_down_events.load()),
+              static_cast<unsigned long long>(hal.socket().counters().reopens.load()));
+  EXPECT_GE(hal.socket().counters().link_down_events.load(), 1u);
+  hal.close();
+}
