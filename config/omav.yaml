@@ -118,10 +118,13 @@ runtime:
   sim_rate_hz: 1000                      # --hal sim: plant stepping thread (wall clock)
   status_rate_hz: 1                      # status line of the telemetry thread
   lock_memory: true                      # mlockall(MCL_CURRENT | MCL_FUTURE)
-  threads:                               # SCHED_FIFO priority 1..99, cpu -1 = no affinity
-    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512}
-    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256}
-    sim:        {fifo: true, priority: 81, cpu: 0, prefault_stack_kib: 256}   # with alloc
+  # SCHED_FIFO priority 1..99, cpu -1 = no affinity, phase_us = release offset within the
+  # period: the plant steps at 0, the allocation reads its sample at +0.5 ms, the NMPC reads
+  # that estimate at +1 ms, so threads sharing a CPU never wake at the same instant.
+  threads:
+    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512, phase_us: 1000}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 500}
+    sim:        {fifo: true, priority: 81, cpu: 0, prefault_stack_kib: 256, phase_us: 0}  # with alloc
   failsafe:
     stale_state_periods: 3               # state older than 3 NMPC periods (30 ms) is stale
     nmpc_bad_cycles: 5                   # > 5 consecutive NMPC overruns/failures → PD

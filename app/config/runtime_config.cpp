@@ -12,6 +12,7 @@ runtime::ThreadRtParams parse_thread(const YamlNode& threads, const std::string&
   p.priority = t.integer("priority", 1, 99);
   p.cpu = t.integer("cpu", -1, 1023);
   p.prefault_stack_bytes = static_cast<std::size_t>(t.integer("prefault_stack_kib", 0, 8192)) * 1024u;
+  p.phase_ns = static_cast<std::int64_t>(t.integer("phase_us", 0, 1000000)) * 1000;
   return p;
 }
 }  // namespace
@@ -38,6 +39,13 @@ runtime::RuntimeParams parse_runtime(const YamlNode& root) {
   p.nmpc = parse_thread(threads, "nmpc");
   p.allocation = parse_thread(threads, "allocation");
   p.sim = parse_thread(threads, "sim");
+  const double periods_s[3] = {1.0 / p.nmpc_rate_hz, 1.0 / p.allocation_rate_hz, 1.0 / p.sim_rate_hz};
+  const char* names[3] = {"nmpc", "allocation", "sim"};
+  const runtime::ThreadRtParams* ts[3] = {&p.nmpc, &p.allocation, &p.sim};
+  for (int i = 0; i < 3; ++i)
+    if (static_cast<double>(ts[i]->phase_ns) * 1e-9 >= periods_s[i])
+      threads.child(names[i]).fail("phase_us", "less than the thread's period (" +
+                                                   std::to_string(periods_s[i] * 1e6) + " us)");
 
   const YamlNode f = r.child("failsafe");
   p.failsafe.stale_state_periods = f.integer("stale_state_periods", 1, 100);

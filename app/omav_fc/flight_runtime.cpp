@@ -63,6 +63,7 @@ void FlightRuntime::thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p
   ready_.fetch_add(1, std::memory_order_acq_rel);
   std::int64_t start = 0;
   while ((start = start_ns_.load(std::memory_order_acquire)) == 0) runtime::sleep_until_ns(runtime::monotonic_ns() + 1000000);
+  start += p.phase_ns;
   runtime::PeriodicLoop loop(ti.health);
   switch (which) {
     case 0: loop.run(stop_, [this](const runtime::Tick& t) noexcept { sim_tick(t); }, start); break;

@@ -17,6 +17,14 @@ std::unique_ptr<runtime::LoopHealthSnapshot> snap(const ThreadInfo& ti) {
   runtime::snapshot(ti.health, *s);
   return s;
 }
+// Non-empty buckets as {floor_us: count} (tools/omav-jitter merges runs from these).
+nlohmann::json buckets(const runtime::HistogramSnapshot& h) {
+  nlohmann::json b = nlohmann::json::object();
+  for (int i = 0; i < runtime::kHistBuckets; ++i)
+    if (h.counts[static_cast<std::size_t>(i)] != 0)
+      b[std::to_string(runtime::histogram_bucket_floor_us(i))] = h.counts[static_cast<std::size_t>(i)];
+  return b;
+}
 nlohmann::json quantiles(const runtime::HistogramSnapshot& h) {
   return {{"n", h.n},
           {"p50", h.quantile_us(0.5)},
@@ -109,6 +117,7 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
         {"wake_latency_us", quantiles(h->wake_latency)},
         {"wake_latency_at_or_above_period", h->wake_latency.count_at_or_above_us(ti.health.period_ns / 1000)},
         {"compute_us", quantiles(h->compute)},
+        {"wake_latency_hist_us", buckets(h->wake_latency)},
         {"heap_allocations_after_arm", ti.slot.allocations.load()},
         {"lock_acquisitions_after_arm", ti.slot.lock_calls.load()},
     };

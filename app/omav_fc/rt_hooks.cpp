@@ -65,10 +65,18 @@ int omav_real_mutex_trylock(pthread_mutex_t* m);
 int omav_real_rwlock_rdlock(pthread_rwlock_t* l);
 int omav_real_rwlock_wrlock(pthread_rwlock_t* l);
 }
-__asm__(".symver omav_real_mutex_lock,__pthread_mutex_lock@GLIBC_2.2.5");
-__asm__(".symver omav_real_mutex_trylock,__pthread_mutex_trylock@GLIBC_2.2.5");
-__asm__(".symver omav_real_rwlock_rdlock,__pthread_rwlock_rdlock@GLIBC_2.2.5");
-__asm__(".symver omav_real_rwlock_wrlock,__pthread_rwlock_wrlock@GLIBC_2.2.5");
+// The aliases carry the architecture's base glibc symbol version.
+#if defined(__aarch64__)
+#define OMAV_GLIBC_BASE "GLIBC_2.17"
+#elif defined(__x86_64__)
+#define OMAV_GLIBC_BASE "GLIBC_2.2.5"
+#else
+#error "rt_hooks.cpp: add this architecture's base glibc symbol version"
+#endif
+__asm__(".symver omav_real_mutex_lock,__pthread_mutex_lock@" OMAV_GLIBC_BASE);
+__asm__(".symver omav_real_mutex_trylock,__pthread_mutex_trylock@" OMAV_GLIBC_BASE);
+__asm__(".symver omav_real_rwlock_rdlock,__pthread_rwlock_rdlock@" OMAV_GLIBC_BASE);
+__asm__(".symver omav_real_rwlock_wrlock,__pthread_rwlock_wrlock@" OMAV_GLIBC_BASE);
 
 extern "C" {
 int pthread_mutex_lock(pthread_mutex_t* m) {

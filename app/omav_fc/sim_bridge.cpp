@@ -29,8 +29,11 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
   if (!released_) {
     const std::int64_t to = takeoff_ns_.load(std::memory_order_acquire);
     if (to >= 0 && t_ns >= to) {
+      // Plant time 0 on the physics-step grid at or before take-off, so samples fall on the
+      // sim thread's ticks (and the allocation, phased after it, reads them fresh).
+      const auto dt_ns = static_cast<std::int64_t>(1e9 / plant_.params().physics_rate_hz + 0.5);
       released_ = true;
-      offset_ns_ = to;
+      offset_ns_ = to - to % dt_ns;
     } else if (t_ns >= next_paused_ns_) {  // frozen world: fresh samples of the initial state
       next_paused_ns_ = t_ns + state_period_ns_;
       hal::StateMeasurement m = plant_.measure();

@@ -13,6 +13,7 @@ struct ThreadRtParams {
   int priority{80};                        // 1..99 (SCHED_FIFO)
   int cpu{-1};                             // pin to this CPU; -1 = no affinity
   std::size_t prefault_stack_bytes{256 * 1024};  // stack touched before arming (0 = none)
+  std::int64_t phase_ns{0};                // release offset from the common start
 };
 
 /// Failsafe thresholds (see app/runtime/failsafe.hpp).
@@ -32,9 +33,11 @@ struct RuntimeParams {
   double sim_rate_hz{1000.0};      // --hal sim: plant stepping thread
   double status_rate_hz{1.0};      // status line
   bool lock_memory{true};          // mlockall(MCL_CURRENT | MCL_FUTURE)
-  ThreadRtParams nmpc{true, 79, 1, 256 * 1024};
-  ThreadRtParams allocation{true, 80, 0, 256 * 1024};
-  ThreadRtParams sim{true, 81, 0, 256 * 1024};  // with alloc: a frozen CPU0 stalls both
+  // Phases: the plant steps at 0, the allocation reads its sample 0.5 ms later, the NMPC
+  // reads that estimate 0.5 ms after that, so no two threads of a CPU wake together.
+  ThreadRtParams nmpc{true, 79, 1, 256 * 1024, 1000000};
+  ThreadRtParams allocation{true, 80, 0, 256 * 1024, 500000};
+  ThreadRtParams sim{true, 81, 0, 256 * 1024, 0};  // with alloc: a frozen CPU0 stalls both
   FailsafeParams failsafe;
 };
 

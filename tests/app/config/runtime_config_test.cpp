@@ -15,9 +15,9 @@ runtime:
   status_rate_hz: 1
   lock_memory: true
   threads:
-    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 256}
-    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 128}
-    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0}
+    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 256, phase_us: 1000}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 128, phase_us: 500}
+    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0, phase_us: 0}
   failsafe:
     stale_state_periods: 3
     nmpc_bad_cycles: 5
@@ -57,6 +57,9 @@ TEST(RuntimeConfig, ParsesEveryField) {
   EXPECT_EQ(p.allocation.prefault_stack_bytes, 128u * 1024u);
   EXPECT_FALSE(p.sim.fifo);
   EXPECT_EQ(p.sim.cpu, -1);
+  EXPECT_EQ(p.nmpc.phase_ns, 1000000);
+  EXPECT_EQ(p.allocation.phase_ns, 500000);
+  EXPECT_EQ(p.sim.phase_ns, 0);
   EXPECT_EQ(p.failsafe.stale_state_periods, 3);
   EXPECT_EQ(p.failsafe.nmpc_bad_cycles, 5);
   EXPECT_EQ(p.failsafe.actuator_error_cycles, 10);
@@ -102,8 +105,11 @@ TEST(RuntimeConfig, ThreadAttributesAreValidated) {
   expect_error(replace(kGood, "prefault_stack_kib: 128", "prefault_stack_kib: -1"),
                "runtime.threads.allocation.prefault_stack_kib", "");
   expect_error(replace(kGood, "{fifo: false,", "{fifo: maybe,"), "runtime.threads.sim.fifo", "");
-  expect_error(replace(kGood, "    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0}\n", ""),
+  expect_error(replace(kGood, "    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0, phase_us: 0}\n", ""),
                "runtime.threads.sim", "");
+  expect_error(replace(kGood, "phase_us: 500", "phase_us: 5000"), "runtime.threads.allocation.phase_us",
+               "less than the thread's period");
+  expect_error(replace(kGood, "phase_us: 0}", "phase_us: -1}"), "runtime.threads.sim.phase_us", "");
 }
 
 TEST(RuntimeConfig, FailsafeThresholdsAreValidated) {
