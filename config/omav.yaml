@@ -200,22 +200,27 @@ nmpc:
   horizon_steps: 20                      # N; compiled sizes: 10, 20
   dt_s: 0.05                             # Δt (N·Δt = 1 s, as the paper)
   integrator_substeps: 2                 # RK4 steps per interval (exact sensitivities)
-  weights:
+  weights:                               # tuned in omav_sim figure8 --disturbance off
     q_force: [0.0, 0.0, 0.0]             # on f − f_ref
     q_torque: [0.0, 0.0, 0.0]            # on τ − τ_ref
-    q_position: [200.0, 200.0, 200.0]
-    q_velocity: [20.0, 20.0, 20.0]
-    q_attitude: [200.0, 200.0, 200.0]
-    q_rate: [5.0, 5.0, 5.0]
+    q_position: [2000.0, 2000.0, 30000.0]
+    q_velocity: [50.0, 50.0, 200.0]
+    q_attitude: [5000.0, 5000.0, 5000.0]
+    q_rate: [50.0, 50.0, 50.0]
     r_force_rate: [1.0e-3, 1.0e-3, 1.0e-3]
     r_torque_rate: [1.0e-2, 1.0e-2, 1.0e-2]
   bounds:
-    # force_max_B_N / force_min_B_N / torque_max_B_Nm default to vehicle.wrench_limits
-    # (eq. 15). Paper Fig. 10 (lateral a_max = 0.2 m/s²): force_max_B_N: [0.9, 0.9, 90.0].
+    # `vehicle`: vehicle.wrench_limits (eq. 15, symmetric). Paper Fig. 10 (lateral
+    # a_max = 0.2 m/s², m = 4.5 kg): --set nmpc.bounds.force_max_B_N=[0.9,0.9,90.0]
+    force_max_B_N: vehicle
+    force_min_B_N: vehicle               # vehicle: −force_max_B_N
+    torque_max_B_Nm: vehicle
     force_rate_max_B_N_s: [200.0, 200.0, 200.0]    # eq. 14
     torque_rate_max_B_Nm_s: [40.0, 40.0, 40.0]
   terminal_care: true                    # Q_N from the CARE at hover (else Q_N = Q)
   sqp_iterations: 1                      # 1 = real-time iteration
   apply: interpolate                     # interpolate: f_0 + u_0 (t − t_0); zoh: f_1 (paper)
+  actuator_lead_s: 0.025                 # interpolate: steer to f + lead·ḟ (rotor/servo lag)
   qp_max_iterations: 25
   qp_tolerance: 1.0e-6
+  qp_warm_start_min: 1.0e-8              # floor on warm-started slacks/multipliers

@@ -18,6 +18,13 @@ Vec3 positive_vec(const YamlNode& n, const std::string& key) {
   return v;
 }
 
+// Absent or the word `vehicle`: take the vehicle's limit.
+bool from_vehicle(const YamlNode& n, const std::string& key) {
+  if (!n.has(key)) return true;
+  const YAML::Node v = n.raw()[key];
+  return v.IsScalar() && v.Scalar() == "vehicle";
+}
+
 }  // namespace
 
 nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_limits) {
@@ -47,9 +54,9 @@ nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_li
   p.r_torque_rate = positive_vec(w, "r_torque_rate");
 
   const YamlNode b = n.child("bounds");
-  p.f_max_B_N = b.has("force_max_B_N") ? positive_vec(b, "force_max_B_N")
-                                       : Vec3(vehicle_limits.f_max_B_N);
-  if (b.has("force_min_B_N")) {
+  p.f_max_B_N = from_vehicle(b, "force_max_B_N") ? Vec3(vehicle_limits.f_max_B_N)
+                                                : positive_vec(b, "force_max_B_N");
+  if (!from_vehicle(b, "force_min_B_N")) {
     p.f_min_B_N = vec(b, "force_min_B_N", -1e9);
     for (int i = 0; i < 3; ++i)
       if (!(p.f_min_B_N(i) < p.f_max_B_N(i)))
@@ -57,8 +64,8 @@ nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_li
   } else {
     p.f_min_B_N = -p.f_max_B_N;
   }
-  p.tau_max_B_Nm = b.has("torque_max_B_Nm") ? positive_vec(b, "torque_max_B_Nm")
-                                            : Vec3(vehicle_limits.tau_max_B_Nm);
+  p.tau_max_B_Nm = from_vehicle(b, "torque_max_B_Nm") ? Vec3(vehicle_limits.tau_max_B_Nm)
+                                                     : positive_vec(b, "torque_max_B_Nm");
   p.fdot_max_B_N_s = positive_vec(b, "force_rate_max_B_N_s");
   p.taudot_max_B_Nm_s = positive_vec(b, "torque_rate_max_B_Nm_s");
 
@@ -67,7 +74,10 @@ nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_li
   p.apply = n.one_of("apply", {"interpolate", "zoh"}) == "zoh" ? nmpc::ApplyMode::kZeroOrderHold
                                                                : nmpc::ApplyMode::kInterpolate;
   p.qp_max_iterations = n.integer("qp_max_iterations", 1, 200);
+  p.actuator_lead_s = n.has("actuator_lead_s") ? n.in_range("actuator_lead_s", 0.0, p.dt_s) : 0.0;
   p.qp_tolerance = n.in_range("qp_tolerance", 1e-12, 1e-2);
+  p.qp_warm_start_min =
+      n.has("qp_warm_start_min") ? n.in_range("qp_warm_start_min", 1e-12, 1.0) : 1e-8;
   return p;
 }
 

@@ -3,8 +3,10 @@
 #include <functional>
 #include <stdexcept>
 
+#include "app/config/nmpc_config.hpp"
 #include "app/config/pd_config.hpp"
 #include "core/control/pd_controller.hpp"
+#include "core/nmpc/nmpc_controller.hpp"
 
 namespace omav::flight {
 
@@ -24,10 +26,22 @@ ControllerStack build_pd(const ControllerContext& ctx) {
   return s;
 }
 
+// The paper's NMPC (issue 3): `nmpc:` section, model and wrench limits from `vehicle:`.
+ControllerStack build_nmpc(const ControllerContext& ctx) {
+  ControllerStack s;
+  s.name = "nmpc";
+  s.controller = nmpc::NmpcController::create(config::parse_nmpc(ctx.root, ctx.vehicle.limits),
+                                              ctx.vehicle.body);
+  if (!s.controller)
+    throw std::runtime_error("nmpc: terminal weight (CARE at hover) could not be computed");
+  return s;
+}
+
 // The registry, best controller first. Controllers from other folders register here.
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
-      // (registry: nmpc-ekf, nmpc go above pd)
+      // (registry: nmpc-ekf goes above nmpc)
+      {"nmpc", build_nmpc},
       {"pd", build_pd},
   };
   return entries;

@@ -47,10 +47,39 @@ void NmpcController::reset(const ControllerInput& in) noexcept {
   initialised_ = true;
 }
 
-void NmpcController::write_output(double t_s, WrenchTrajectory& out) const noexcept {
-  out.t0_s = t_s;
+Wrench NmpcController::wrench_state(const ControllerInput& in) const noexcept {
+  // With an actuator lead the applied command runs ahead of the prediction; the wrench state
+  // of x0 is the prediction's (else the lead would accumulate every tick): w_applied minus
+  // the command's offset from the last prediction at this time.
+  if (params_.apply != ApplyMode::kInterpolate || params_.actuator_lead_s <= 0.0 ||
+      !last_out_.valid)
+    return in.w_applied;
+  const Vec6 pred = last_f0_ + last_u0_ * (in.t_s - last_out_.t0_s);
+  return Wrench::from_stacked(in.w_applied.stacked() - (last_out_.at(in.t_s).stacked() - pred));
+}
+
+void NmpcController::write_output(const ControllerInput& in, WrenchTrajectory& out) const noexcept {
+  out.t0_s = in.t_s;
   out.segment_s = solver_->dt();
-  if (params_.apply == ApplyMode::kInterpolate) {
+  if (params_.apply == ApplyMode::kInterpolate && params_.actuator_lead_s > 0.0 && last_out_.valid) {
+    // Lead for a first-order actuator lag T: command c = f + T ḟ. To keep the command
+    // continuous (a jump would be an unbounded tilt rate), start at the wrench being applied
+    // and steer towards f_0 + T u_0 over one interval, with the rate kept inside eq. (14).
+    const Vec6 c0 = in.w_applied.stacked();
+    const Vec6 target = solver_->x(0).head<6>() + params_.actuator_lead_s * solver_->u(0);
+    Vec6 rate = solver_->u(0) + (target - c0) / solver_->dt();
+    Vec6 rmax;
+    rmax << params_.fdot_max_B_N_s, params_.taudot_max_B_Nm_s;
+    rate = rate.cwiseMax(-rmax).cwiseMin(rmax);
+    // Keep the segment's end inside the wrench bounds (eq. 15); with c0 inside, the whole
+    // linear segment is, and the rate only shrinks.
+    Vec6 lo, hi;
+    lo << params_.f_min_B_N, -params_.tau_max_B_Nm;
+    hi << params_.f_max_B_N, params_.tau_max_B_Nm;
+    const Vec6 end = (c0 + rate * solver_->dt()).cwiseMax(lo).cwiseMin(hi);
+    out.w0 = Wrench::from_stacked(c0);
+    out.wdot = (end - c0) / solver_->dt();
+  } else if (params_.apply == ApplyMode::kInterpolate) {
     out.w0 = Wrench::from_stacked(solver_->x(0).head<6>());
     out.wdot = solver_->u(0);
   } else {
@@ -73,13 +102,15 @@ ControllerStatus NmpcController::compute(const ControllerInput& in, WrenchTrajec
     solver_->prepare(in.t_s, *in.ref);  // prepare() was not called for this tick
   }
   solver_->set_disturbance(in.d_hat);
-  const VecX x0 = pack_state(in.w_applied, in.x);
+  const VecX x0 = pack_state(wrench_state(in), in.x);
   info_ = solver_->feedback(x0);
   for (int i = 1; i < params_.sqp_iterations && info_.status == NmpcStatus::kOk; ++i) {
     solver_->linearise();
     info_ = solver_->feedback(x0);
   }
-  write_output(in.t_s, out);
+  write_output(in, out);
+  last_f0_ = solver_->x(0).head<6>();
+  last_u0_ = solver_->u(0);
   ControllerStatus st = ControllerStatus::kOk;
   switch (info_.status) {
     case NmpcStatus::kOk: break;

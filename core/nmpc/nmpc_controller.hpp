@@ -38,7 +38,8 @@ class NmpcController final : public WrenchController {
  private:
   NmpcController(const NmpcParams& p, std::unique_ptr<NmpcSolverBase> s)
       : params_(p), solver_(std::move(s)) {}
-  void write_output(double t_s, WrenchTrajectory& out) const noexcept;
+  void write_output(const ControllerInput& in, WrenchTrajectory& out) const noexcept;
+  Wrench wrench_state(const ControllerInput& in) const noexcept;
 
   NmpcParams params_;
   std::unique_ptr<NmpcSolverBase> solver_;
@@ -46,6 +47,7 @@ class NmpcController final : public WrenchController {
   bool initialised_{false};
   NmpcInfo info_;
   WrenchTrajectory last_out_;
+  Vec6 last_f0_{Vec6::Zero()}, last_u0_{Vec6::Zero()};  // last prediction: f_0, u_0 at t0
   unsigned n_not_converged_{0}, n_failed_{0}, n_invalid_{0};
 };
 

@@ -43,8 +43,13 @@ struct NmpcParams {
   // Solver.
   int sqp_iterations{1};        // SQP iterations per control step (1 = real-time iteration)
   ApplyMode apply{ApplyMode::kInterpolate};
+  // interpolate only: lead T for a first-order actuator lag of time constant T (rotor and
+  // servo dynamics the model of eq. 4-5 does not have): the command steers continuously,
+  // within the rate bounds, towards f + T·ḟ of the prediction. 0: the wrench exactly when due.
+  double actuator_lead_s{0.0};
   int qp_max_iterations{25};
   double qp_tolerance{1e-6};    // KKT tolerance of the QP (stationarity, equality, s·λ)
+  double qp_warm_start_min{1e-8};  // warm start: slacks and multipliers raised to ≥ this
 };
 
 }  // namespace omav::nmpc

@@ -22,6 +22,7 @@ NmpcSolver<N>::NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb)
   qp::QpOptions o;
   o.max_iterations = p.qp_max_iterations;
   o.tol_stationarity = o.tol_equality = o.tol_complementarity = p.qp_tolerance;
+  o.warm_start_min = p.qp_warm_start_min;
   ipm_.set_options(o);
   qp_.set_zero();
   for (auto& x : xs_) x = pack_state(hover_wrench(rb, Quat::Identity()), RigidBodyState{});
@@ -135,6 +136,12 @@ void NmpcSolver<N>::linearise() noexcept {
           params_.tau_max_B_Nm - xs_[i].template segment<3>(kTau);
     }
   }
+  // QP warm start (zero deviation from the linearisation point, previous multipliers) and its
+  // first factorisation, which do not depend on x0: off the latency path.
+  for (auto& v : sol_.x) v.setZero();
+  for (auto& v : sol_.u) v.setZero();
+  qp_.x0.setZero();
+  ipm_.prepare(qp_, sol_);
 }
 
 template <int N>
@@ -149,10 +156,9 @@ NmpcInfo NmpcSolver<N>::feedback(const VecX& x0_in) noexcept {
   if (x0.template segment<4>(kQ).dot(xs_[0].template segment<4>(kQ)) < 0.0)
     x0.template segment<4>(kQ) = -x0.template segment<4>(kQ).eval();
   qp_.x0 = x0 - xs_[0];
-  // Warm start: zero deviation from the (shifted) previous solution, previous multipliers.
-  for (auto& v : sol_.x) v.setZero();
-  for (auto& v : sol_.u) v.setZero();
-  info.qp = ipm_.solve(qp_, sol_, qp::WarmStart::kPrimalDual);
+  // Warm start prepared in linearise(): zero deviation, previous multipliers, first
+  // factorisation done.
+  info.qp = ipm_.solve(qp_, sol_, qp::WarmStart::kPrepared);
   bool finite = info.qp.status != qp::QpStatus::kNumericalFailure;
   for (int k = 0; finite && k <= N; ++k) finite = sol_.x[idx(k)].allFinite();
   for (int k = 0; finite && k < N; ++k) finite = sol_.u[idx(k)].allFinite();

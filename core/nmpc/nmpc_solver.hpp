@@ -77,7 +77,7 @@ class NmpcSolver final : public NmpcSolverBase {
  public:
   using Qp = qp::OcpQp<kNx, kNu, N>;
   using QpSolution = qp::OcpQpSolution<kNx, kNu, N>;
-  using QpSolver = qp::RiccatiIpm<kNx, kNu, N>;
+  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6>;  // f, τ rows of A are [I 0] (ḟ = u_f)
 
   /// Start-up: solves the CARE for the terminal weight (allocates). Check terminal().ok.
   NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb);

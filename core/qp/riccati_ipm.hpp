@@ -21,12 +21,19 @@ namespace omav::qp {
 enum class WarmStart : std::uint8_t {
   kCold,        // start from zero primal, unit slacks/multipliers
   kPrimalDual,  // start from `sol` (x, u, π, λ); slacks recomputed from the primal
+  kPrepared,    // continue from prepare(): initialisation and first factorisation done
 };
 
-template <int NX, int NU, int N>
+/// NI (optional structure hint): the first NI rows of every A_k are [I 0] (states that are
+/// pure integrators of the input, such as the NMPC's wrench states); the Riccati products with
+/// A then skip them (≈20 % fewer flops for the NMPC). The solver relies on it: pass 0 unless
+/// it holds exactly.
+template <int NX, int NU, int N, int NI = 0>
 class RiccatiIpm {
  public:
+  static_assert(NI >= 0 && NI < NX, "NI leading integrator rows must leave a dense block");
   static constexpr int NZ = NX + NU;
+  static constexpr int NR = NX - NI;  // rows of A that are dense
   using Qp = OcpQp<NX, NU, N>;
   using Solution = OcpQpSolution<NX, NU, N>;
   using MatXX = typename Qp::MatXX;
@@ -45,8 +52,13 @@ class RiccatiIpm {
   /// blocking; cost bounded by options().max_iterations Riccati factorisations.
   QpInfo solve(const Qp& qp, Solution& sol, WarmStart ws) noexcept {
     QpInfo info;
-    init_bounds(qp);
-    initialise(qp, sol, ws == WarmStart::kPrimalDual && sol.valid);
+    const bool pre = ws == WarmStart::kPrepared && prepared_;
+    prepared_ = false;
+    if (!pre) {
+      init_bounds(qp);
+      initialise(qp, sol, ws != WarmStart::kCold && sol.valid);
+    }
+    sol.x[0] = qp.x0;
     for (int it = 0;; ++it) {
       const double mu = residuals(qp, sol, info);
       info.iterations = it;
@@ -67,7 +79,7 @@ class RiccatiIpm {
         sol.valid = true;
         return info;
       }
-      if (!factorise(qp, sol)) {
+      if (!(pre && it == 0) && !factorise(qp, sol)) {
         info.status = QpStatus::kNumericalFailure;
         sol.valid = false;
         return info;
@@ -103,6 +115,16 @@ class RiccatiIpm {
       if (alpha > 1.0) alpha = 1.0;
       take_step(sol, alpha);
     }
+  }
+
+  /// Split solve, for real-time iteration: everything of the first interior-point iteration
+  /// that does not depend on x_0 (warm-start initialisation from `sol` and the first Riccati
+  /// factorisation — x_0 only enters the right-hand side). Call solve(qp, sol, kPrepared)
+  /// next, after changing nothing but qp.x0. Real-time safe (noexcept, no allocation).
+  void prepare(const Qp& qp, Solution& sol) noexcept {
+    init_bounds(qp);
+    initialise(qp, sol, sol.valid);
+    prepared_ = factorise(qp, sol);
   }
 
  private:
@@ -228,13 +250,17 @@ class RiccatiIpm {
       chol_[i].compute(Rb);
       if (chol_[i].info() != Eigen::Success) return false;
       if (k == 0) break;  // dx_0 = 0: stage 0 needs only the input block
-      PA_.noalias() = Pn * qp.A[i];
+      const auto Ab = qp.A[i].template bottomRows<NR>();
+      // PA = P A with A = [I 0; A_b]: PA = P_(:,b) A_b + [P_(:,top) 0].
+      PA_.noalias() = Pn.template rightCols<NR>() * Ab;
+      if constexpr (NI > 0) PA_.template leftCols<NI>() += Pn.template leftCols<NI>();
       MatUX Sb = qp.S[i];
       Sb.noalias() += qp.B[i].transpose() * PA_;
       K_[i] = -chol_[i].solve(Sb);
       MatXX& P = P_[i];
       P = qp.Q[i];
-      P.noalias() += qp.A[i].transpose() * PA_;
+      P.noalias() += Ab.transpose() * PA_.template bottomRows<NR>();  // Aᵀ(PA)
+      if constexpr (NI > 0) P.template topRows<NI>() += PA_.template topRows<NI>();
       P.noalias() += Sb.transpose() * K_[i];
       P.diagonal() += D_[i].template tail<NX>();
       P = 0.5 * (P + P.transpose()).eval();
@@ -321,6 +347,7 @@ class RiccatiIpm {
   }
 
   QpOptions opt_;
+  bool prepared_{false};
   int n_bounds_{0};
   // Bounds and masks on z_k = [u_k; x_k].
   StageArray<VecZ, N + 1> lb_, ub_, m_l_, m_u_;

@@ -1,13 +1,18 @@
 // NMPC timing (issue 3): prepare(), feedback() (= compute()) and the full step, p50/p99/max,
 // measured one call at a time over a closed-loop figure eight (20 s at 100 Hz on the
 // rigid-body plant, so the QP sees the active sets and warm starts of a real flight), plus
-// sizeof the solver. Run: build/tests/nmpc_bench (single-threaded; pin with taskset -c 1).
+// sizeof the solver, with the shipped config/omav.yaml (vehicle and nmpc sections).
+// Run from the repository root: build/tests/nmpc_bench (single-threaded; taskset -c 1).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <ctime>
 #include <vector>
 
+#include "app/config/nmpc_config.hpp"
+#include "app/config/vehicle_config.hpp"
 #include "core/nmpc/nmpc_controller.hpp"
 #include "core/reference/harmonic_reference.hpp"
 
@@ -15,6 +20,14 @@ namespace {
 
 using namespace omav;
 using Clock = std::chrono::steady_clock;
+
+// CPU time of this thread [µs]: what the step costs, without preemption by other processes
+// (the development machine is shared); wall-clock percentiles are reported next to it.
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
 
 HarmonicReference figure_eight() {
   HarmonicReferenceParams p;
@@ -46,22 +59,24 @@ void report(benchmark::State& state, const char* name, const std::vector<double>
 }
 
 void BM_NmpcFigureEight(benchmark::State& state) {
-  RigidBodyParams rb;
-  rb.mass_kg = 4.5;
-  rb.J_B_kg_m2 = Vec3(0.10, 0.10, 0.18).asDiagonal();
-  nmpc::NmpcParams p;
+  // The shipped configuration (run from the repository root).
+  const config::YamlNode root = config::YamlNode::load_file("config/omav.yaml");
+  const config::VehicleConfig vehicle = config::parse_vehicle(root);
+  const RigidBodyParams rb = vehicle.body;
+  nmpc::NmpcParams p = config::parse_nmpc(root, vehicle.limits);
   p.horizon_steps = static_cast<int>(state.range(0));
-  p.f_min_B_N = Vec3(-40.0, -40.0, -90.0);
-  p.f_max_B_N = Vec3(40.0, 40.0, 90.0);
-  p.tau_max_B_Nm = Vec3(6.0, 6.0, 4.0);
+  p.qp_warm_start_min = std::pow(10.0, -static_cast<double>(state.range(1)));
   auto c = nmpc::NmpcController::create(p, rb);
   const HarmonicReference ref = figure_eight();
-  std::vector<double> t_prep, t_fb, t_full, qp_it;
+  std::vector<double> t_prep, t_fb, t_full, qp_it, c_prep, c_fb, c_full;
   const int steps = 2000;
   t_prep.reserve(steps);
   t_fb.reserve(steps);
   t_full.reserve(steps);
   qp_it.reserve(steps);
+  c_prep.reserve(steps);
+  c_fb.reserve(steps);
+  c_full.reserve(steps);
   for (auto _ : state) {
     RigidBodyState s;
     s.p_W_m = Vec3(0.0, 0.0, 1.0);
@@ -79,11 +94,17 @@ void BM_NmpcFigureEight(benchmark::State& state) {
       in.t_s = t;
       in.x = s;
       in.w_applied = w_applied;
+      const double c0 = thread_cpu_us();
       const auto t0 = Clock::now();
       c->compute(in, traj);
       const auto t1 = Clock::now();
+      const double c1 = thread_cpu_us();
       c->prepare(t + 0.01);
       const auto t2 = Clock::now();
+      const double c2 = thread_cpu_us();
+      c_fb.push_back(c1 - c0);
+      c_prep.push_back(c2 - c1);
+      c_full.push_back(c2 - c0);
       t_fb.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       t_prep.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
       t_full.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
@@ -97,6 +118,9 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   report(state, "prepare", t_prep);
   report(state, "feedback", t_fb);
   report(state, "full", t_full);
+  report(state, "cpu_prepare", c_prep);
+  report(state, "cpu_feedback", c_fb);
+  report(state, "cpu_full", c_full);
   const Stats it = stats(qp_it);
   state.counters["qp_iter_p50"] = it.p50;
   state.counters["qp_iter_max"] = it.max;
@@ -105,7 +129,13 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   state.counters["not_converged"] = c->not_converged_count();
   state.counters["failed"] = c->failed_count();
 }
-BENCHMARK(BM_NmpcFigureEight)->Arg(20)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
+// Args: N, −log10 of the QP warm-start floor on slacks/multipliers.
+BENCHMARK(BM_NmpcFigureEight)
+    ->Args({20, 8})  // shipped: warm-start floor 1e-8
+    ->Args({20, 4})
+    ->Args({10, 8})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -71,9 +71,8 @@ TEST(NmpcConfig, ShippedSectionIsThePapersSetup) {
 
 TEST(NmpcConfig, LateralForceBoundOfFig10IsAConfigChange) {
   std::string t = shipped_text();
-  t = edit(t, "^    force_rate_max_B_N_s:",
-           "    force_max_B_N: [0.9, 0.9, 90.0]\n    force_min_B_N: [-0.9, -0.9, 0.0]\n"
-           "    force_rate_max_B_N_s: [200.0, 200.0, 200.0]");
+  t = edit(t, "^    force_max_B_N:", "    force_max_B_N: [0.9, 0.9, 90.0]");
+  t = edit(t, "^    force_min_B_N:", "    force_min_B_N: [-0.9, -0.9, 0.0]");
   t = edit(t, "^  apply:", "  apply: zoh");
   t = edit(t, "^  horizon_steps:", "  horizon_steps: 10");
   const nmpc::NmpcParams p = parse_nmpc(YamlNode::load_string(t, "t.yaml"), vehicle_limits());
@@ -107,13 +106,17 @@ TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
                "nmpc.bounds.force_rate_max_B_N_s", "3 numbers > 0");
   expect_error(edit(t, "^    torque_rate_max_B_Nm_s:", "    torque_rate_max_B_Nm_s: 5"),
                "nmpc.bounds.torque_rate_max_B_Nm_s", "a list of 3 numbers");
-  expect_error(edit(t, "^    force_rate_max_B_N_s:",
-                    "    force_max_B_N: [1, 1, 1]\n    force_min_B_N: [0, 2, 0]\n"
-                    "    force_rate_max_B_N_s: [1, 1, 1]"),
+  expect_error(edit(edit(t, "^    force_max_B_N:", "    force_max_B_N: [1, 1, 1]"),
+                    "^    force_min_B_N:", "    force_min_B_N: [0, 2, 0]"),
                "nmpc.bounds.force_min_B_N", "each component below force_max_B_N");
-  expect_error(edit(t, "^    force_rate_max_B_N_s:",
-                    "    torque_max_B_Nm: [1, -1, 1]\n    force_rate_max_B_N_s: [1, 1, 1]"),
+  expect_error(edit(t, "^    force_max_B_N:", "    force_max_B_N: vehicles"),
+               "nmpc.bounds.force_max_B_N", "a list of 3 numbers");
+  expect_error(edit(t, "^    torque_max_B_Nm:", "    torque_max_B_Nm: [1, -1, 1]"),
                "nmpc.bounds.torque_max_B_Nm[1]", "a number >= 0");
+  expect_error(edit(t, "^  actuator_lead_s:", "  actuator_lead_s: 0.5"), "nmpc.actuator_lead_s",
+               "a number in [0, 0.05]");
+  expect_error(edit(t, "^  qp_warm_start_min:", "  qp_warm_start_min: 0"),
+               "nmpc.qp_warm_start_min", "a number in [1e-12, 1]");
   expect_error(edit(t, "^  terminal_care:", "  terminal_care: maybe"), "nmpc.terminal_care",
                "true or false");
   expect_error(edit(t, "^  sqp_iterations:", "  sqp_iterations: 0"), "nmpc.sqp_iterations",

@@ -284,13 +284,18 @@ struct LoopResult {
   Vec3 rmse_p_m, rmse_euler_rad;
   double max_qnorm_err;
   double max_fdot, max_taudot;
+  Vec3 max_f_N, max_tau_Nm;
   unsigned failures;
 };
 
-LoopResult closed_loop(ApplyMode mode, double duration_s) {
+LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
+                       const Vec3& f_max = Vec3(40.0, 40.0, 90.0)) {
   const RigidBodyParams rb = body();
   NmpcParams p = params();
   p.apply = mode;
+  p.actuator_lead_s = lead_s;
+  p.f_max_B_N = f_max;
+  p.f_min_B_N = -f_max;
   auto c = NmpcController::create(p, rb);
   EXPECT_TRUE(c);
   const HarmonicReference ref = figure_eight();
@@ -300,6 +305,8 @@ LoopResult closed_loop(ApplyMode mode, double duration_s) {
   Wrench w_applied = hover_wrench(rb, s.q_WB);
   Vec3 se_p = Vec3::Zero(), se_e = Vec3::Zero();
   LoopResult res{};
+  res.max_f_N.setZero();
+  res.max_tau_Nm.setZero();
   int n = 0;
   const int steps = static_cast<int>(duration_s / 0.01);
   Wrench w_prev = w_applied;
@@ -317,6 +324,8 @@ LoopResult closed_loop(ApplyMode mode, double duration_s) {
       const Wrench w = traj.at(tj + 0.0005);
       s = rigid_body_rk4(rb, s, w, {}, 0.001);
       w_applied = traj.at(tj + 0.001);
+      res.max_f_N = res.max_f_N.cwiseMax(w_applied.f_B_N.cwiseAbs());
+      res.max_tau_Nm = res.max_tau_Nm.cwiseMax(w_applied.tau_B_Nm.cwiseAbs());
       const Vec6 rate = (w_applied.stacked() - w_prev.stacked()) / 0.001;
       w_prev = w_applied;
       res.max_fdot = std::max(res.max_fdot, rate.head<3>().lpNorm<Eigen::Infinity>());
@@ -353,6 +362,26 @@ TEST(NmpcController, ClosedLoopFigureEightOnTheRigidBodyTracksToMillimetres) {
   const NmpcParams p = params();
   EXPECT_LE(r.max_fdot, p.fdot_max_B_N_s.maxCoeff() * (1 + 1e-6));
   EXPECT_LE(r.max_taudot, p.taudot_max_B_Nm_s.maxCoeff() * (1 + 1e-6));
+}
+
+TEST(NmpcController, LeadAndLateralForceBoundKeepEveryAppliedWrenchInsideItsBounds) {
+  // Paper Fig. 10: |f_x|, |f_y| ≤ m·0.2 m/s² = 0.9 N, with the actuator lead on: every
+  // wrench applied at 1 kHz over the whole run is inside the bounds, rates inside eq. (14).
+  const Vec3 f_max(0.9, 0.9, 90.0);
+  const LoopResult r = closed_loop(ApplyMode::kInterpolate, 20.0, 0.025, f_max);
+  const NmpcParams p = params();
+  EXPECT_EQ(r.failures, 0u);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LE(r.max_f_N(j), f_max(j) * (1 + 1e-6)) << j;
+    EXPECT_LE(r.max_tau_Nm(j), p.tau_max_B_Nm(j) * (1 + 1e-6)) << j;
+  }
+  EXPECT_LE(r.max_fdot, p.fdot_max_B_N_s.maxCoeff() * (1 + 1e-6));
+  EXPECT_LE(r.max_taudot, p.taudot_max_B_Nm_s.maxCoeff() * (1 + 1e-6));
+  EXPECT_GT(r.max_f_N.head<2>().maxCoeff(), 0.85);  // the bound is reached
+  EXPECT_LE(r.rmse_p_m.maxCoeff(), 0.05);            // and it still tracks (tilting)
+  std::printf("lateral bound 0.9 N: RMSE p [%.2e %.2e %.2e] m, max |f| [%.3f %.3f %.2f] N\n",
+              r.rmse_p_m.x(), r.rmse_p_m.y(), r.rmse_p_m.z(), r.max_f_N.x(), r.max_f_N.y(),
+              r.max_f_N.z());
 }
 
 }  // namespace

@@ -282,6 +282,47 @@ TEST(RiccatiIpm, WarmStartFromNeighbouringSolutionTakesFewerIterations) {
                   .lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
+TEST(RiccatiIpm, PreparedSolveWithNewInitialStateEqualsAPlainWarmSolve) {
+  // prepare() does the x0-independent part (initialisation, first factorisation); solving
+  // after only x0 changed must give exactly what a plain warm-started solve gives.
+  auto qp = std::make_unique<OcpQp<19, 6, 20>>();
+  random_qp(*qp, 77);
+  auto solver = std::make_unique<RiccatiIpm<19, 6, 20>>();
+  auto a = std::make_unique<OcpQpSolution<19, 6, 20>>();
+  ASSERT_EQ(solver->solve(*qp, *a, WarmStart::kCold).status, QpStatus::kSolved);
+  auto b = std::make_unique<OcpQpSolution<19, 6, 20>>(*a);
+  solver->prepare(*qp, *b);
+  qp->x0 *= 0.98;
+  const QpInfo ia = solver->solve(*qp, *a, WarmStart::kPrimalDual);
+  const QpInfo ib = solver->solve(*qp, *b, WarmStart::kPrepared);
+  ASSERT_EQ(ia.status, QpStatus::kSolved);
+  ASSERT_EQ(ib.status, QpStatus::kSolved);
+  EXPECT_EQ(ia.iterations, ib.iterations);
+  for (int k = 0; k < 20; ++k)
+    EXPECT_LE((a->u[static_cast<std::size_t>(k)] - b->u[static_cast<std::size_t>(k)])
+                  .lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
+TEST(RiccatiIpm, IntegratorRowStructureHintGivesTheDenseSolution) {
+  // A_k = [I 0; A_b] in its first 2 rows: the structured Riccati products must give the
+  // same iterates as the dense ones.
+  auto qp = std::make_unique<OcpQp<5, 2, 6>>();
+  random_qp(*qp, 31);
+  for (auto& A : qp->A) {
+    A.topRows<2>().setZero();
+    A.topLeftCorner<2, 2>().setIdentity();
+  }
+  RiccatiIpm<5, 2, 6> dense;
+  RiccatiIpm<5, 2, 6, 2> structured;
+  OcpQpSolution<5, 2, 6> a, b;
+  const QpInfo ia = dense.solve(*qp, a, WarmStart::kCold);
+  const QpInfo ib = structured.solve(*qp, b, WarmStart::kCold);
+  ASSERT_EQ(ia.status, QpStatus::kSolved);
+  EXPECT_EQ(ia.iterations, ib.iterations);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_LE((a.u[static_cast<std::size_t>(k)] - b.u[static_cast<std::size_t>(k)]).norm(), 1e-10);
+}
+
 TEST(RiccatiIpm, InfeasibleBoxesAreReportedNotNaN) {
   auto qp = std::make_unique<OcpQp<4, 2, 5>>();
   random_qp(*qp, 3);
