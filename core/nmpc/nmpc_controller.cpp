@@ -98,8 +98,10 @@ ControllerStatus NmpcController::compute(const ControllerInput& in, WrenchTrajec
   }
   if (!initialised_ || in.ref != ref_) {
     reset(in);
-  } else if (std::fabs(in.t_s - solver_->t0()) > 1e-9) {
-    solver_->prepare(in.t_s, *in.ref);  // prepare() was not called for this tick
+  } else if (std::fabs(in.t_s - solver_->t0()) > 0.1 * solver_->dt()) {
+    // prepare() was not called for this tick (or the tick is late by more than Δt/10):
+    // prepare on the latency path. Smaller jitter is absorbed by the real-time iteration.
+    solver_->prepare(in.t_s, *in.ref);
   }
   solver_->set_disturbance(in.d_hat);
   const VecX x0 = pack_state(wrench_state(in), in.x);
