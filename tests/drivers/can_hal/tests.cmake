@@ -18,9 +18,12 @@ set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOU
                      ENVIRONMENT "OMAV_VCAN_TIMEOUT=100")
 
 # Not in ctest yet: hil_telemetry.sh (CAN HAL health against can_plant_emulator, silent-ESC
-# fault). Under User-Mode Linux on a loaded 2-core host the single guest CPU cannot carry
-# 200 Hz x 8 command frames plus the emulator's physics and ~1200 telemetry frames/s, so the
-# HAL sees telemetry gaps and the health check cannot pass; run it by hand on a host with vcan:
+# fault). Under User-Mode Linux on this loaded 2-core host the single guest CPU cannot carry
+# 200 Hz x 8 command frames plus the emulator (it ran at ~50 % of real time, received only
+# 30-60 % of the commands) and its telemetry, so the HAL sees telemetry gaps longer than the
+# health timeouts and the check fails (healthy in 0-66 % of ticks in the runs so far, with
+# telemetry at 25 or 10 Hz). The shared-socket receive path itself is verified by
+# drivers_socketcan_hil (CanHalReceivesTelemetryWhileSending). Run by hand where vcan exists:
 #   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
 #       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
 
