@@ -190,8 +190,8 @@ ekf:
     velocity_m_s: 0.05
     attitude_deg: 1.0
     rate_rad_s: 0.02
-    force_N: 3.0
-    torque_Nm: 0.5
+    force_N: 1.0                         # 3 N made d̂ jump in ~30 ms at start: tilt-rate spike
+    torque_Nm: 0.2
 
 # NMPC (paper section III-B, eq. 9-15; issue 3). Real-time iteration, multiple shooting,
 # Riccati interior-point QP. Weights are the diagonals of Q (on h of eq. 12: wrench minus its

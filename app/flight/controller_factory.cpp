@@ -3,9 +3,11 @@
 #include <functional>
 #include <stdexcept>
 
+#include "app/config/ekf_config.hpp"
 #include "app/config/nmpc_config.hpp"
 #include "app/config/pd_config.hpp"
 #include "core/control/pd_controller.hpp"
+#include "core/estimation/ekf_observer.hpp"
 #include "core/nmpc/nmpc_controller.hpp"
 
 namespace omav::flight {
@@ -37,10 +39,19 @@ ControllerStack build_nmpc(const ControllerContext& ctx) {
   return s;
 }
 
+// NMPC + disturbance EKF (issue 4): the EKF's Δf̂_W, Δτ̂_B are the NMPC's disturbance
+// parameters (eq. 11); `ekf:` section, the controller's model from `vehicle:`.
+ControllerStack build_nmpc_ekf(const ControllerContext& ctx) {
+  ControllerStack s = build_nmpc(ctx);
+  s.name = "nmpc-ekf";
+  s.observer = std::make_unique<EkfObserver>(ctx.vehicle.body, config::parse_ekf(ctx.root));
+  return s;
+}
+
 // The registry, best controller first. Controllers from other folders register here.
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
-      // (registry: nmpc-ekf goes above nmpc)
+      {"nmpc-ekf", build_nmpc_ekf},
       {"nmpc", build_nmpc},
       {"pd", build_pd},
   };

@@ -49,8 +49,8 @@ struct DisturbanceEkfParams {
   double init_velocity_std_m_s{0.05};
   double init_attitude_std_rad{1.0 * 0.017453292519943295};
   double init_rate_std_rad_s{0.02};
-  double init_force_std_N{3.0};
-  double init_torque_std_Nm{0.5};
+  double init_force_std_N{1.0};
+  double init_torque_std_Nm{0.2};
 };
 
 }  // namespace omav
