@@ -66,6 +66,7 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   nmpc::NmpcParams p = config::parse_nmpc(root, vehicle.limits);
   p.horizon_steps = static_cast<int>(state.range(0));
   p.qp_warm_start_min = std::pow(10.0, -static_cast<double>(state.range(1)));
+  if (state.range(2) > 0) p.fdot_max_B_N_s = Vec3::Constant(static_cast<double>(state.range(2)));
   auto c = nmpc::NmpcController::create(p, rb);
   const HarmonicReference ref = figure_eight();
   std::vector<double> t_prep, t_fb, t_full, qp_it, c_prep, c_fb, c_full;
@@ -128,12 +129,15 @@ void BM_NmpcFigureEight(benchmark::State& state) {
       (p.horizon_steps == 20 ? sizeof(nmpc::NmpcSolver<20>) : sizeof(nmpc::NmpcSolver<10>)) / 1024.0;
   state.counters["not_converged"] = c->not_converged_count();
   state.counters["failed"] = c->failed_count();
+  state.counters["qp_iter_p99"] = it.p99;
 }
-// Args: N, −log10 of the QP warm-start floor on slacks/multipliers.
+// Args: N, −log10 of the QP warm-start floor on slacks/multipliers, force-rate bound [N/s]
+// (0: the config's). The last case makes the rate bound active on the figure eight.
 BENCHMARK(BM_NmpcFigureEight)
-    ->Args({20, 8})  // shipped: warm-start floor 1e-8
-    ->Args({20, 4})
-    ->Args({10, 8})
+    ->Args({20, 8, 0})  // shipped: warm-start floor 1e-8
+    ->Args({20, 4, 0})
+    ->Args({10, 8, 0})
+    ->Args({20, 8, 8})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -310,7 +310,9 @@ LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
   int n = 0;
   const int steps = static_cast<int>(duration_s / 0.01);
   Wrench w_prev = w_applied;
+  std::size_t heap = 0;
   for (int i = 0; i < steps; ++i) {
+    omav::test::HeapGuard g;
     const double t = 0.01 * i;
     ControllerInput in;
     in.t_s = t;
@@ -331,6 +333,7 @@ LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
       res.max_fdot = std::max(res.max_fdot, rate.head<3>().lpNorm<Eigen::Infinity>());
       res.max_taudot = std::max(res.max_taudot, rate.tail<3>().lpNorm<Eigen::Infinity>());
     }
+    heap += g.count();
     for (int k = 0; k <= c->solver().horizon(); ++k)
       res.max_qnorm_err = std::max(res.max_qnorm_err,
                                    std::abs(c->solver().x(k).segment<4>(kQ).norm() - 1.0));
@@ -342,6 +345,7 @@ LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
       ++n;
     }
   }
+  EXPECT_EQ(heap, 0u);  // compute() and prepare() of every tick, the first (reset) included
   res.rmse_p_m = (se_p / n).cwiseSqrt();
   res.rmse_euler_rad = (se_e / n).cwiseSqrt();
   return res;
@@ -382,6 +386,79 @@ TEST(NmpcController, LeadAndLateralForceBoundKeepEveryAppliedWrenchInsideItsBoun
   std::printf("lateral bound 0.9 N: RMSE p [%.2e %.2e %.2e] m, max |f| [%.3f %.3f %.2f] N\n",
               r.rmse_p_m.x(), r.rmse_p_m.y(), r.rmse_p_m.z(), r.max_f_N.x(), r.max_f_N.y(),
               r.max_f_N.z());
+}
+
+TEST(NmpcController, InterpolateAppliesThePredictionFromTheAppliedWrenchAndZohAppliesF1) {
+  const RigidBodyParams rb = body();
+  const HarmonicReference ref = figure_eight();
+  for (const ApplyMode mode : {ApplyMode::kInterpolate, ApplyMode::kZeroOrderHold}) {
+    NmpcParams p = params();
+    p.apply = mode;
+    auto c = NmpcController::create(p, rb);
+    ASSERT_TRUE(c);
+    ControllerInput in;
+    in.t_s = 6.0;
+    in.ref = &ref;
+    const ReferencePoint r = ref.evaluate(6.0);
+    in.x.p_W_m = r.p_W_m + Vec3(0.02, 0.0, 0.0);
+    in.x.q_WB = r.q_WB;
+    in.x.v_B_m_s = r.q_WB.conjugate() * r.v_W_m_s;
+    in.w_applied = Wrench{Vec3(0.5, -0.3, 44.0), Vec3(0.01, 0.02, -0.01)};
+    WrenchTrajectory out;
+    ASSERT_EQ(c->compute(in, out), ControllerStatus::kOk);
+    ASSERT_TRUE(out.valid);
+    EXPECT_DOUBLE_EQ(out.t0_s, 6.0);
+    EXPECT_DOUBLE_EQ(out.segment_s, p.dt_s);
+    // The wrench states of x0 are the applied wrench (x_0 of the solution).
+    EXPECT_LE((c->solver().x(0).head<6>() - in.w_applied.stacked()).norm(), 1e-12);
+    if (mode == ApplyMode::kInterpolate) {
+      EXPECT_LE((out.w0.stacked() - in.w_applied.stacked()).norm(), 1e-12);  // continuous
+      EXPECT_LE((out.wdot - c->solver().u(0)).norm(), 1e-12);
+      // f(t0 + Δt) = f_1 of the prediction.
+      EXPECT_LE((out.at(6.0 + p.dt_s).stacked() - c->solver().x(1).head<6>()).norm(), 1e-9);
+    } else {
+      EXPECT_LE((out.w0.stacked() - c->solver().x(1).head<6>()).norm(), 1e-12);
+      EXPECT_EQ(out.wdot, Vec6::Zero());
+    }
+  }
+}
+
+TEST(NmpcController, ActuatorLeadKeepsTheCommandContinuousAndLeadsTheRamp) {
+  // With a lead T each new segment starts at the wrench being applied (no jump, so no
+  // unbounded tilt rate) and steers towards f + T·ḟ of the prediction.
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.actuator_lead_s = 0.025;
+  auto c = NmpcController::create(p, rb);
+  ASSERT_TRUE(c);
+  const HarmonicReference ref = figure_eight();
+  RigidBodyState s;
+  s.p_W_m = Vec3(0.0, 0.0, 1.0);
+  WrenchTrajectory traj;
+  Wrench w_applied = hover_wrench(rb, s.q_WB);
+  double max_jump = 0.0, lead_err = 0.0;
+  for (int i = 0; i < 800; ++i) {
+    const double t = 0.01 * i;
+    ControllerInput in;
+    in.t_s = t;
+    in.x = s;
+    in.w_applied = w_applied;
+    in.ref = &ref;
+    const WrenchTrajectory prev = traj;
+    ASSERT_EQ(c->compute(in, traj), ControllerStatus::kOk);
+    if (prev.valid) max_jump = std::max(max_jump, (traj.at(t).stacked() - prev.at(t).stacked()).norm());
+    if (t > 5.0) {
+      // After the transient the command runs ≈ T ahead of the prediction's wrench.
+      const Vec6 pred_ahead = c->solver().x(0).head<6>() + p.actuator_lead_s * c->solver().u(0);
+      lead_err = std::max(lead_err, (traj.at(t + 0.01).stacked() -
+                                     (pred_ahead + 0.01 * c->solver().u(0))).norm());
+    }
+    c->prepare(t + 0.01);
+    for (int j = 0; j < 10; ++j) s = rigid_body_rk4(rb, s, traj.at(t + 0.001 * j + 0.0005), {}, 0.001);
+    w_applied = traj.at(t + 0.01);
+  }
+  EXPECT_LE(max_jump, 1e-12);
+  EXPECT_LE(lead_err, 0.05);  // N, against a wrench of ~44 N changing at up to ~15 N/s
 }
 
 }  // namespace
