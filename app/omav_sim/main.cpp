@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   auto* dur = app.add_option("--duration", duration, "duration [s] (default: the scenario's)")->check(CLI::PositiveNumber);
   auto* sd = app.add_option("--seed", seed, "random seed (default: sim.seed)");
   app.add_option("--out", out_dir, "output folder for log.csv and metrics.json");
+  std::vector<std::string> faults;
+  app.add_option("--fault", faults, "inject a corrupted state sample: nan@T, jump@T:METRES, attitude@T:DEGREES (repeatable)");
   std::vector<std::string> overrides;
   app.add_option("--set", overrides, "override a config value, e.g. --set nmpc.apply=zoh (repeatable)");
   CLI11_PARSE(app, argc, argv);
@@ -36,6 +38,7 @@ int main(int argc, char** argv) {
   if (*dur) opt.duration_s = duration;
   if (*sd) opt.seed = seed;
   try {
+    for (const auto& f : faults) opt.faults.push_back(simrun::parse_fault(f));
     config::YamlNode root = config::YamlNode::load_file(config_file);
     for (const auto& o : overrides) root.set_override(o);
     simrun::SimRun run = simrun::run_simulation(root, opt);

@@ -1,6 +1,7 @@
 #include "app/omav_sim/sim_runner.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "app/config/scenario_config.hpp"
@@ -9,6 +10,7 @@
 #include "app/flight/allocation_task.hpp"
 #include "app/flight/control_task.hpp"
 #include "app/flight/controller_factory.hpp"
+#include "app/flight/gated_state_input.hpp"
 #include "sim_hal/sim_hal_adapters.hpp"
 
 namespace omav::simrun {
@@ -22,6 +24,28 @@ long divisor(double base_hz, double rate_hz, const char* what) {
   return n;
 }
 }  // namespace
+
+StateFault parse_fault(const std::string& spec) {
+  const auto at = spec.find('@');
+  if (at == std::string::npos) throw std::invalid_argument("fault '" + spec + "': expected KIND@T[:MAGNITUDE]");
+  const std::string kind = spec.substr(0, at);
+  const std::string rest = spec.substr(at + 1);
+  const auto colon = rest.find(':');
+  StateFault f;
+  try {
+    f.t_s = std::stod(rest.substr(0, colon));
+    if (colon != std::string::npos) f.magnitude = std::stod(rest.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw std::invalid_argument("fault '" + spec + "': expected numbers in KIND@T[:MAGNITUDE]");
+  }
+  if (kind == "nan") f.kind = StateFault::Kind::kNaN;
+  else if (kind == "jump") f.kind = StateFault::Kind::kPositionJump;
+  else if (kind == "attitude") f.kind = StateFault::Kind::kAttitudeJump;
+  else throw std::invalid_argument("fault '" + spec + "': kind must be nan, jump or attitude");
+  if (f.kind != StateFault::Kind::kNaN && colon == std::string::npos)
+    throw std::invalid_argument("fault '" + spec + "': " + kind + " needs a magnitude (KIND@T:MAGNITUDE)");
+  return f;
+}
 
 SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
                       void (*loop_hook)(bool, void*), void* hook_ctx) {
@@ -50,10 +74,15 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   cp.period_s = 1.0 / opt.control_rate_hz;
   cp.max_state_age_s = 3.0 * cp.period_s;
   cp.model = vehicle.body;
-  flight::ControlTask control(*stack.controller, *sc.reference, state_in, cp);
+  // The controller reads the samples the observer accepted (all of them without observer).
+  flight::GatedStateInput gated;
+  flight::ControlTask control(*stack.controller, *sc.reference, gated, cp);
+  std::vector<StateFault> faults = opt.faults;
+  std::vector<bool> fault_done(faults.size(), false);
   flight::AllocationTask alloc_task(allocator, output, alloc_dt);
 
   // Start on the reference at rest, actuators at hover.
+  SimRun run;
   const ReferencePoint r0 = sc.reference->evaluate(0.0);
   RigidBodyState x0;
   x0.p_W_m = r0.p_W_m;
@@ -64,7 +93,6 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   if (stack.observer) stack.observer->reset(x0);
 
   const long steps = std::lround(duration * pp.physics_rate_hz);
-  SimRun run;
   run.n_units = vehicle.geometry.n_units;
   run.n_rotors = vehicle.geometry.n_rotors();
   run.log = telemetry::RunLog(static_cast<std::size_t>(steps / per_alloc + 2));
@@ -82,10 +110,22 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
     const std::int64_t now = plant.time_ns();
     if (k % per_state == 0) {
       state_in.sample();
-      if (stack.observer) {
-        hal::StateMeasurement m;
-        if (state_in.read_latest(m)) stack.observer->update(m.x);
+      hal::StateMeasurement m;
+      state_in.read_latest(m);
+      for (std::size_t i = 0; i < faults.size(); ++i) {
+        if (fault_done[i] || static_cast<double>(now) * 1e-9 < faults[i].t_s) continue;
+        fault_done[i] = true;
+        ++run.faults_injected;
+        switch (faults[i].kind) {
+          case StateFault::Kind::kNaN: m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN(); break;
+          case StateFault::Kind::kPositionJump: m.x.p_W_m.x() += faults[i].magnitude; break;
+          case StateFault::Kind::kAttitudeJump:
+            m.x.q_WB = m.x.q_WB * quat_exp(Vec3(faults[i].magnitude * M_PI / 180.0, 0.0, 0.0));
+            break;
+        }
       }
+      ++run.state_samples;
+      gated.offer(m, stack.observer.get());
     }
     if (k % per_ctrl == 0) {
       if (stack.observer) d_hat = stack.observer->estimate();
@@ -141,6 +181,8 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   telemetry::compute_tracking(run.log, run.n_units, m);
   m.compute_ms = telemetry::percentiles(compute_ms);
   m.deadline_misses = deadline_misses;
+  m.state_samples_rejected = gated.rejected();
+  run.state_rejected = gated.rejected();
   return run;
 }
 

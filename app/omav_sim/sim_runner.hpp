@@ -5,11 +5,20 @@
 // real time; deterministic for a given seed.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/config/yaml_reader.hpp"
 #include "app/telemetry/tracking_metrics.hpp"
 
 namespace omav::simrun {
+
+/// A corrupted state sample injected at the first state sample at or after t_s (tests and
+/// `omav_sim --fault`): the EKF must reject it and the vehicle keep tracking.
+struct StateFault {
+  enum class Kind { kNaN, kPositionJump, kAttitudeJump } kind{Kind::kNaN};
+  double t_s{0.0};
+  double magnitude{0.0};  // m for position jumps (along x_W), deg for attitude jumps (about x_B)
+};
 
 struct SimOptions {
   std::string scenario{"figure8"};
@@ -20,6 +29,7 @@ struct SimOptions {
   double control_rate_hz{100.0};
   double allocation_rate_hz{200.0};
   double deadline_ms{10.0};
+  std::vector<StateFault> faults;
 };
 
 struct SimRun {
@@ -27,8 +37,13 @@ struct SimRun {
   telemetry::RunLog log{0};
   int n_units{0};
   int n_rotors{0};
-  std::uint64_t heap_allocations_in_loop{0};  // filled by callers that count (tests)
+  std::uint64_t state_samples{0};
+  std::uint64_t state_rejected{0};   // withheld from the controller by the observer's gate
+  std::uint64_t faults_injected{0};
 };
+
+/// Parses "nan@T", "jump@T:METRES", "attitude@T:DEGREES" (the --fault flag).
+StateFault parse_fault(const std::string& spec);
 
 /// Runs the scenario. Throws config::ConfigError / std::invalid_argument on bad input.
 /// `loop_hook`, if given, is called once right before the timed loop starts and once right

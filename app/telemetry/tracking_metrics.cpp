@@ -104,6 +104,7 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   j["saturated_fraction"] = m.saturated_fraction;
   j["compute_ms"] = {{"p50", m.compute_ms.p50}, {"p99", m.compute_ms.p99}, {"max", m.compute_ms.max}};
   j["deadline_misses"] = m.deadline_misses;
+  j["state_samples_rejected"] = m.state_samples_rejected;
   j["duration_s"] = m.duration_s;
   j["samples"] = m.samples;
   std::ofstream f(path);

@@ -37,6 +37,7 @@ struct RunMetrics {
   double saturated_fraction{0.0};
   Percentiles compute_ms;
   std::uint64_t deadline_misses{0};
+  std::uint64_t state_samples_rejected{0};  // by the observer's gate (outliers, NaN)
   double duration_s{0.0};
   std::uint64_t samples{0};
 };

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -59,11 +60,14 @@ TEST(SimRunner, SameSeedGivesTheSameRunAndAnotherSeedDoesNot) {
   EXPECT_GT((sa.p_W_m - sc.p_W_m).norm(), 0.0);
 }
 
-TEST(SimRunner, ControlAllocationAndPlantStepsDoNotAllocate) {
-  // The hook brackets the timed loop: state sampling, the control step (PD), the allocation
-  // step, the HAL write, the plant step and the log push all run inside it.
+class SimRunnerHeap : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SimRunnerHeap, ControlAllocationAndPlantStepsDoNotAllocate) {
+  // The hook brackets the timed loop: state sampling, the observer update, the control step
+  // (PD or the NMPC's feedback and prepare), the allocation step, the HAL write, the plant
+  // step and the log push all run inside it.
   SimOptions o;
-  o.controller = "pd";
+  o.controller = GetParam();
   o.duration_s = 2.0;
   struct Ctx {
     std::size_t start{0}, count{0};
@@ -75,6 +79,61 @@ TEST(SimRunner, ControlAllocationAndPlantStepsDoNotAllocate) {
   };
   run_simulation(root(), o, hook, &ctx);
   EXPECT_EQ(ctx.count, 0u);
+}
+INSTANTIATE_TEST_SUITE_P(Controllers, SimRunnerHeap, ::testing::Values("pd", "nmpc", "nmpc-ekf"));
+
+double max_lateral_force_cmd(const SimRun& r) {
+  double m = 0.0;
+  for (const auto& s : r.log.samples()) m = std::max({m, std::abs(s.wrench_cmd(0)), std::abs(s.wrench_cmd(1))});
+  return m;
+}
+
+TEST(SimRunner, ObserverRejectsCorruptedSamplesAndTheVehicleKeepsTracking) {
+  // Issue 4: a NaN sample, a 10 m position jump and a 90° attitude jump are rejected and
+  // counted; the controller never sees them, so tracking matches the clean run.
+  SimOptions o;
+  o.controller = "nmpc-ekf";
+  o.duration_s = 20.0;
+  const SimRun clean = run_simulation(root(), o);
+  o.faults = {parse_fault("nan@5"), parse_fault("jump@10:10"), parse_fault("attitude@15:90")};
+  const SimRun faulty = run_simulation(root(), o);
+  EXPECT_EQ(faulty.faults_injected, 3u);
+  EXPECT_GE(faulty.state_rejected, clean.state_rejected + 3);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(faulty.metrics.position[k].rmse, 1.1 * clean.metrics.position[k].rmse + 1e-4) << k;
+    EXPECT_LE(faulty.metrics.attitude[k].rmse, 1.1 * clean.metrics.attitude[k].rmse + 0.01) << k;
+  }
+  EXPECT_LE(max_lateral_force_cmd(faulty), max_lateral_force_cmd(clean) + 0.5);
+  for (const auto& s : faulty.log.samples()) {
+    ASSERT_TRUE(s.disturbance_hat.allFinite());
+    ASSERT_TRUE(s.wrench_cmd.allFinite());
+  }
+}
+
+TEST(SimRunner, WithoutObserverAPositionJumpReachesTheController) {
+  // The negative control for the test above: PD has no gate, so the 10 m jump is its input
+  // for one tick and it commands the lateral force limit (40 N). (The servos' rate limit
+  // absorbs a 10 ms spike, so the position barely moves: the wrench shows the difference.)
+  SimOptions o;
+  o.controller = "pd";
+  o.disturbances = false;
+  o.duration_s = 12.0;
+  const SimRun clean = run_simulation(root(), o);
+  o.faults = {parse_fault("jump@10:10")};
+  const SimRun faulty = run_simulation(root(), o);
+  EXPECT_EQ(faulty.state_rejected, 0u);
+  EXPECT_LT(max_lateral_force_cmd(clean), 20.0);  // gravity seen in the tilted body frame + manoeuvre
+  EXPECT_NEAR(max_lateral_force_cmd(faulty), 40.0, 1e-9);
+}
+
+TEST(SimRunner, FaultSpecsParseAndBadOnesAreRefused) {
+  const StateFault f = parse_fault("attitude@15:90");
+  EXPECT_EQ(f.kind, StateFault::Kind::kAttitudeJump);
+  EXPECT_DOUBLE_EQ(f.t_s, 15.0);
+  EXPECT_DOUBLE_EQ(f.magnitude, 90.0);
+  EXPECT_THROW(parse_fault("jump@3"), std::invalid_argument);
+  EXPECT_THROW(parse_fault("spike@3:1"), std::invalid_argument);
+  EXPECT_THROW(parse_fault("nan"), std::invalid_argument);
 }
 
 int run_cli(const std::string& args, std::string& output) {
