@@ -34,7 +34,8 @@ void CanReceiver::stop() {
 CanReceiver::Snapshot CanReceiver::snapshot() const noexcept {
   constexpr auto r = std::memory_order_relaxed;
   return Snapshot{frames_.load(r),  transfers_.load(r), crc_.load(r),  toggle_.load(r),
-                  malformed_.load(r), missed_.load(r),  gaps_.load(r), telemetry_.malformed()};
+                  malformed_.load(r), missed_.load(r),  gaps_.load(r), telemetry_.malformed(),
+                  timeouts_.load(r)};
 }
 
 void CanReceiver::loop() noexcept {
@@ -43,10 +44,15 @@ void CanReceiver::loop() noexcept {
     if (can_.wait_readable(10)) {
       dc::CanFrame f;
       while (can_.try_receive(f)) {
+        // Transfer timeouts run on the monotonic clock read now (robust to any error in the
+        // kernel-stamp conversion); telemetry freshness uses the same clock as health().
+        timespec tn{};
+        clock_gettime(CLOCK_MONOTONIC, &tn);
+        const std::int64_t now_ns = static_cast<std::int64_t>(tn.tv_sec) * 1'000'000'000 + tn.tv_nsec;
         dc::RxTransfer t;
-        if (rx_.accept(f, f.stamp_ns, t)) {
+        if (rx_.accept(f, now_ns, t)) {
           transfers_.fetch_add(1, std::memory_order_relaxed);
-          (void)telemetry_.on_transfer(t, f.stamp_ns);
+          (void)telemetry_.on_transfer(t, now_ns);
         }
         const dc::RxCounters& c = rx_.counters();
         constexpr auto r = std::memory_order_relaxed;
@@ -56,6 +62,7 @@ void CanReceiver::loop() noexcept {
         malformed_.store(c.malformed, r);
         missed_.store(c.missed_start, r);
         gaps_.store(c.tid_gaps, r);
+        timeouts_.store(c.timeouts, r);
       }
     }
     timespec ts{};

@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstring>
 
 namespace omav::drivers::socketcan {
@@ -72,7 +73,11 @@ int SocketCan::open_socket(std::string* error) noexcept {
   if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) < 0) return fail("SO_TIMESTAMPNS", fd);
   (void)::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
   if (cfg_.sndbuf_bytes > 0) (void)::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &cfg_.sndbuf_bytes, sizeof(int));
-  if (cfg_.rcvbuf_bytes > 0) (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &cfg_.rcvbuf_bytes, sizeof(int));
+  if (cfg_.rcvbuf_bytes > 0) {
+    // SO_RCVBUF is capped by net.core.rmem_max; with CAP_NET_ADMIN, force the full size.
+    if (::setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &cfg_.rcvbuf_bytes, sizeof(int)) < 0)
+      (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &cfg_.rcvbuf_bytes, sizeof(int));
+  }
 
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
@@ -181,12 +186,21 @@ bool SocketCan::try_receive(dronecan::CanFrame& out) noexcept {
     // a sample whose bracket is wider than 50 µs, i.e. preempted, is not used).
     const std::int64_t mono = clock_ns(CLOCK_MONOTONIC);
     if (offset_at_ns_ == 0 || mono - offset_at_ns_ > 100'000'000) {
-      const std::int64_t r1 = clock_ns(CLOCK_REALTIME);
-      const std::int64_t m = clock_ns(CLOCK_MONOTONIC);
-      const std::int64_t r2 = clock_ns(CLOCK_REALTIME);
-      if (r2 - r1 < 50'000 || offset_at_ns_ == 0) {
-        rt_minus_mono_ns_ = (r1 + (r2 - r1) / 2) - m;
-        offset_at_ns_ = m;
+      // Narrowest of three brackets (the first measurement must be usable even if preempted).
+      std::int64_t best_width = INT64_MAX, best_offset = 0, at = mono;
+      for (int i = 0; i < (offset_at_ns_ == 0 ? 3 : 1); ++i) {
+        const std::int64_t r1 = clock_ns(CLOCK_REALTIME);
+        const std::int64_t m = clock_ns(CLOCK_MONOTONIC);
+        const std::int64_t r2 = clock_ns(CLOCK_REALTIME);
+        if (r2 - r1 < best_width) {
+          best_width = r2 - r1;
+          best_offset = (r1 + (r2 - r1) / 2) - m;
+          at = m;
+        }
+      }
+      if (offset_at_ns_ == 0 || best_width < 50'000) {
+        rt_minus_mono_ns_ = best_offset;
+        offset_at_ns_ = at;
       }
     }
     f.stamp_ns = stamp_rt != 0 ? stamp_rt - rt_minus_mono_ns_ : mono;

@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
   sc.accept_type_ids[0] = dc::kEscRawCommand.id;
   sc.accept_type_ids[1] = dc::kActuatorArrayCommand.id;
   sc.n_accept = 2;
+  sc.rcvbuf_bytes = 1 << 20;  // ride out scheduling stalls (1600 command frames/s)
   std::string err;
   if (!can.open(sc, &err)) {
     std::cerr << "can_plant_emulator: " << err << "\n";
@@ -244,9 +245,11 @@ int main(int argc, char** argv) {
   }
   const auto& c = rx.counters();
   const auto& x = plant.state();
-  std::printf("emulator: rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
+  std::printf("emulator: wall_s=%.2f ", static_cast<double>(mono_ns() - t0) * 1e-9);
+  std::printf("emulator: kernel_drops=%llu rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
               "telemetry_frames=%llu telemetry_dropped=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
               "final_p_W=%.3f,%.3f,%.3f\n",
+              static_cast<unsigned long long>(can.counters().rx_kernel_drops.load()),
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(can.counters().rx_frames.load()),
               static_cast<unsigned long long>(can.counters().rx_errors.load()),
               static_cast<unsigned long long>(raw_rx), static_cast<unsigned long long>(arr_rx),

@@ -276,13 +276,18 @@ int loop(const omav::config::CanConfig& cfg, const std::string& iface, double se
   }
   const auto rx = hal.rx();
   const auto e0 = hal.telemetry().esc(0);
+  std::printf("loop: wall_s=%.2f\n", static_cast<double>(mono_ns() - t0) * 1e-9);
   std::printf("loop: ticks=%ld healthy_before=%ld/%ld faulted_after=%ld/%ld wrong_faults=%ld bus_error_after=%ld "
               "max_tilt_err_rad=%.3f rx_frames=%llu rx_transfers=%llu crc=%llu toggle=%llu malformed=%llu "
-              "esc0_rpm=%d\n",
+              "esc0_rpm=%d transfers_sent=%llu transfers_dropped=%llu tx_full=%llu tx_down=%llu\n",
               ticks, healthy_before, checked_before, faulted_after, checked_after, wrong_fault, bus_after,
               max_tilt_err, static_cast<unsigned long long>(rx.frames), static_cast<unsigned long long>(rx.transfers),
               static_cast<unsigned long long>(rx.crc_errors), static_cast<unsigned long long>(rx.toggle_errors),
-              static_cast<unsigned long long>(rx.malformed), e0.rpm);
+              static_cast<unsigned long long>(rx.malformed), e0.rpm,
+              static_cast<unsigned long long>(hal.output().counters().transfers_sent.load()),
+              static_cast<unsigned long long>(hal.output().counters().transfers_dropped.load()),
+              static_cast<unsigned long long>(hal.socket().counters().tx_dropped_full.load()),
+              static_cast<unsigned long long>(hal.socket().counters().tx_dropped_down.load()));
   // Healthy (allowing 2 % of ticks for scheduling hiccups under UML), tilt tracked within the
   // servo lag (0.5 rad·2π·0.2 Hz ≈ 0.63 rad/s · ~40 ms lag + telemetry age ≈ 0.1 rad).
   bool pass = checked_before > 0 && healthy_before >= checked_before * 98 / 100 && max_tilt_err < 0.15 &&

@@ -20,7 +20,7 @@ if [ "${OMAV_VCAN_GUEST:-}" = 1 ]; then for p in $(pgrep ksoftirqd); do chrt -f 
 rc=0
 for mode in healthy silent; do
   if [ $mode = healthy ]; then EXTRA=""; ARGS=""; else EXTRA="--silent-esc 3 --fault-at $FAULT_AT"; ARGS="3 $FAULT_AT"; fi
-  chrt -f 70 "$EMU" --config "$CFG" --iface "$IF" --duration $(echo "$SECS" | awk '{print $1+1.5}') \
+  chrt -f "${EMU_PRIO:-70}" "$EMU" --config "$CFG" --iface "$IF" --duration $(echo "$SECS" | awk '{print $1+1.5}') \
     --telemetry-hz "$TELEM_HZ" $EXTRA > /dev/shm/emu.$$ 2>&1 &
   EPID=$!
   sleep 0.5

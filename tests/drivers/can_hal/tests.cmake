@@ -19,10 +19,10 @@ set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOU
 
 # Not in ctest yet: hil_telemetry.sh (CAN HAL health against can_plant_emulator, silent-ESC
 # fault). Under User-Mode Linux on this loaded 2-core host the single guest CPU cannot carry
-# 200 Hz x 8 command frames plus the emulator (it ran at ~50 % of real time, received only
-# 30-60 % of the commands) and its telemetry, so the HAL sees telemetry gaps longer than the
-# health timeouts and the check fails (healthy in 0-66 % of ticks in the runs so far, with
-# telemetry at 25 or 10 Hz). The shared-socket receive path itself is verified by
+# 200 Hz x 8 command frames plus the emulator and its telemetry: with the emulator running,
+# 1200 HAL ticks took 10.7-14.5 s of wall time instead of 6 s, the emulator saw 10-60 % of the
+# commands, the HAL saw telemetry gaps longer than the health timeouts, and the check failed
+# (healthy in 0-66 % of ticks, telemetry at 25 or 10 Hz, ksoftirqd at FIFO 90). The shared-socket receive path itself is verified by
 # drivers_socketcan_hil (CanHalReceivesTelemetryWhileSending). Run by hand where vcan exists:
 #   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
 #       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
