@@ -9,6 +9,10 @@
 //   setup.actuator_output = &can.output();
 //   ... each tick: can.health(now_ns).ok is the "actuators healthy" flag for the failsafe
 //   can.close();
+//
+// Time base: the clock passed to open() and the now_ns given to health() must be absolute
+// CLOCK_MONOTONIC nanoseconds — telemetry is stamped with CLOCK_MONOTONIC in the receive
+// thread, and write() evaluates health() with clock.now_ns().
 #include <memory>
 #include <string>
 
