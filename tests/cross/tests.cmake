@@ -42,7 +42,7 @@ set(OMAV_CROSS_GTEST_FILTER "-*DeathTest*" CACHE STRING
 # every other case of the same code exercises. OMAV_CROSS_FULL=ON (tools/omav cross --full)
 # runs them too.
 set(OMAV_CROSS_SLOW_CASES
-    "NmpcController.ClosedLoopFigureEight*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*"
+    "NmpcController.ClosedLoopFigureEight*:NmpcController.LeadAndLateralForceBound*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*"
     CACHE STRING "gtest patterns left out of the emulated run unless OMAV_CROSS_FULL")
 option(OMAV_CROSS_FULL "Emulated run includes OMAV_CROSS_SLOW_CASES" OFF)
 set(_filter "${OMAV_CROSS_GTEST_FILTER}")
