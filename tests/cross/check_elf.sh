@@ -4,15 +4,18 @@
 # uses the standard aarch64 glibc loader, and that its DT_NEEDED runtime dependencies are
 # only the C runtime (libc, libm, the loader) plus libstdc++/libgcc_s — the latter two
 # forbidden with --static-libstdcxx. Extra allowed NEEDED entries: --allow REGEX.
+# --max-glibc X.Y: fail if a symbol needs a newer glibc than the target's (its distribution).
 # Prints one "NEEDED <file>: ..." line per file. Exit 1 on the first violation.
 set -euo pipefail
 allowed='^(libc\.so\.6|libm\.so\.6|ld-linux-aarch64\.so\.1|libstdc\+\+\.so\.6|libgcc_s\.so\.1)$'
 static=0
+max_glibc=""
 files=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --static-libstdcxx) static=1; shift ;;
     --allow) allowed="${allowed%)\$}|$2)\$"; shift 2 ;;
+    --max-glibc) max_glibc="$2"; shift 2 ;;
     *) files+=("$1"); shift ;;
   esac
 done
@@ -44,4 +47,10 @@ for f in "${files[@]}"; do
          | awk -F_ '{m[$1]=$0} END {for (k in m) printf "%s ", m[k]}')
   echo "NEEDED $(basename "$f"): ${needed:-(none)}"
   echo "REQUIRES $(basename "$f"): ${vers:-(no versioned symbols)}"
+  if [[ -n "$max_glibc" ]]; then
+    g=$(grep -oE 'GLIBC_[0-9.]+' <<<"$vers" | sed 's/GLIBC_//')
+    if [[ -n "$g" && "$(printf '%s\n%s\n' "$g" "$max_glibc" | sort -V | tail -1)" != "$max_glibc" ]]; then
+      fail "needs GLIBC_$g, the target has glibc $max_glibc: $(readelf --dyn-syms -W "$f" | grep -oE '[A-Za-z0-9_]+@GLIBC_'"$g" | sort -u | tr '\n' ' ')"
+    fi
+  fi
 done
