@@ -119,15 +119,17 @@ runtime:
   status_rate_hz: 1                      # status line of the telemetry thread
   lock_memory: true                      # mlockall(MCL_CURRENT | MCL_FUTURE)
   # SCHED_FIFO priority 1..99, cpu -1 = no affinity, phase_us = release offset within the
-  # period: the plant steps at 0, the allocation reads its sample at +0.5 ms, the NMPC reads
-  # that estimate at +1 ms, so threads sharing a CPU never wake at the same instant.
+  # period: the plant steps (and samples) at 0, the NMPC reads the sample at +0.2 ms, the
+  # allocation applies the new trajectory at +1.5 ms (NMPC feedback p99 ~0.6 ms here), so
+  # sample → actuation is ~1.5 ms and threads sharing a CPU never wake at the same instant.
   threads:
-    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512, phase_us: 1000}
-    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 500}
+    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512, phase_us: 200}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 1500}
     sim:        {fifo: true, priority: 81, cpu: 0, prefault_stack_kib: 256, phase_us: 0}  # with alloc
   failsafe:
     stale_state_periods: 3               # state older than 3 NMPC periods (30 ms) is stale
-    nmpc_bad_cycles: 5                   # > 5 consecutive NMPC overruns/failures → PD
+    nmpc_bad_cycles: 15                  # > 15 NMPC cycles (150 ms) overrun/failed/silent → PD;
+                                         # longer than the ~100 ms core freezes of the dev VM
     actuator_error_cycles: 10            # 10 consecutive HAL write errors → failsafe
     actuator_disarm_cycles: 200          # 1 s of write errors → disarm
     hold_timeout_s: 1.0                  # failsafe without a usable state → disarm after 1 s

@@ -2,11 +2,15 @@
 // Messages exchanged between omav_fc's threads through TripleBuffers (single writer each).
 //   sim thread   → allocation thread : hal::StateMeasurement (the HAL state input), SimTruth
 //   allocation   → sim thread        : hal::ActuatorCommand (the HAL actuator output)
-//   allocation   → NMPC thread       : StateEstimate (newest state sample + EKF disturbance)
+//   sim thread   → NMPC thread       : hal::StateMeasurement (its own reader of the HAL state)
+//   allocation   → NMPC thread       : StateEstimate (EKF disturbance; the state sample too,
+//                                      used when the HAL has no second reader)
 //   NMPC thread  → allocation        : TrajectoryMsg (wrench trajectory, solver health)
 // Where the EKF runs: inside the 200 Hz allocation loop (it predicts with the wrench
-// commanded at every allocation tick and fuses each new state sample as it arrives), so the
-// NMPC gets Δf̂, Δτ̂ with the state it belongs to and no fourth thread is needed.
+// commanded at every allocation tick and fuses each new state sample as it arrives); no fourth
+// thread is needed. The NMPC reads the state straight from the HAL 0.2 ms after the sample
+// (phases: plant 0, NMPC +0.2 ms, allocation +1.5 ms), so sample → actuation is ~1.5 ms
+// instead of a full allocation period; Δf̂, Δτ̂ are at most one allocation tick older.
 #include <array>
 #include <cstdint>
 

@@ -33,7 +33,7 @@ Vec6 stacked(const Disturbance& d) {
 FlightRuntime::FlightRuntime(const FlightSetup& s)
     : s_(s),
       log_(s.log),
-      est_input_(est_),
+      est_input_(est_, s.nmpc_state_input),
       control_(*s.controller, *s.reference, est_input_, control_params(s)),
       guarded_(*s.actuator_output),
       alloc_task_(*s.allocator, guarded_, 1.0 / s.rt.allocation_rate_hz),
@@ -129,6 +129,13 @@ void FlightRuntime::sim_tick(const runtime::Tick& t) noexcept {
 // ---- NMPC thread (100 Hz) ------------------------------------------------------------------
 void FlightRuntime::nmpc_tick(const runtime::Tick& t) noexcept {
   const std::int64_t now = tick_time_ns(t);
+  // At take-off, forget what was computed against the frozen pre-flight world: reset the
+  // controller's warm start and start from the hover wrench (as omav_sim starts).
+  if (!nmpc_flying_ && takeoff_s.load(std::memory_order_relaxed) >= 0.0) {
+    nmpc_flying_ = true;
+    control_.set_controller(control_.controller());
+    nmpc_traj_ = WrenchTrajectory{};
+  }
   est_.update();
   const Disturbance d_hat = est_.front().d_hat;
   const flight::ControlTickResult r = control_.step(now, d_hat, nmpc_traj_);
@@ -164,7 +171,10 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
     have_meas_ = true;
     const bool ok = m.valid && flight::state_is_finite(m.x);
     if (ok) last_good_q_ = m.x.q_WB.normalized();
-    if (fresh_seq && ok && s_.observer) {
+    // The EKF runs from take-off on (before it the world is frozen and the commanded wrench
+    // is zero: fusing those samples would "explain" the hover with a disturbance force).
+    const bool flying = takeoff_s.load(std::memory_order_relaxed) >= 0.0;
+    if (fresh_seq && ok && flying && s_.observer) {
       if (!observer_ready_) {
         s_.observer->reset(m.x);
         observer_ready_ = true;
@@ -248,8 +258,9 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   last_result_ = r;
 
   // 5. EKF prediction with the wrench commanded from now on.
-  if (s_.observer && observer_ready_ && r.w_cmd.stacked().allFinite())
-    s_.observer->predict(r.w_cmd, dt_s);
+  // (the wrench the allocation achieves, as omav_sim feeds it)
+  if (s_.observer && observer_ready_ && r.alloc.wrench_achieved.stacked().allFinite())
+    s_.observer->predict(r.alloc.wrench_achieved, dt_s);
 
   mode.store(static_cast<std::uint8_t>(fsm_.mode()), std::memory_order_relaxed);
   source.store(static_cast<std::uint8_t>(src), std::memory_order_relaxed);

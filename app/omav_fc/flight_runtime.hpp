@@ -42,6 +42,8 @@ struct FlightSetup {
   Allocator* allocator{nullptr};
   SimWorld* sim{nullptr};                    // --hal sim
   hal::StateInput* state_input{nullptr};
+  hal::StateInput* nmpc_state_input{nullptr};  // optional second reader: NMPC reads the HAL
+                                               // directly (lower latency), else the estimate
   hal::ActuatorOutput* actuator_output{nullptr};
   telemetry::RunLog* log{nullptr};           // capacity reserved by the caller
 };
@@ -72,6 +74,8 @@ class FlightRuntime {
 
   /// Runtime time (s since the loops' common start); CLOCK_MONOTONIC based.
   double now_s() const noexcept;
+  /// CLOCK_MONOTONIC time of the runtime's t = 0.
+  std::int64_t t0_ns() const noexcept { return t0_ns_; }
 
   ThreadInfo nmpc, alloc, simt;
   std::atomic<std::uint8_t> mode{0};      // runtime::FlightMode
@@ -93,10 +97,14 @@ class FlightRuntime {
   const hal::ActuatorCommand& last_sent() const noexcept { return guarded_.last_sent(); }
 
  private:
+  // The NMPC's state: straight from the HAL if it has its own reader, else the sample the
+  // allocation thread last forwarded with the estimate.
   class EstimateInput final : public hal::StateInput {
    public:
-    explicit EstimateInput(runtime::TripleBuffer<StateEstimate>& b) noexcept : b_(b) {}
+    EstimateInput(runtime::TripleBuffer<StateEstimate>& b, hal::StateInput* direct) noexcept
+        : b_(b), direct_(direct) {}
     bool read_latest(hal::StateMeasurement& out) noexcept override {
+      if (direct_) return direct_->read_latest(out);
       b_.update();
       if (!b_.front().has_state) return false;
       out = b_.front().m;
@@ -105,6 +113,7 @@ class FlightRuntime {
 
    private:
     runtime::TripleBuffer<StateEstimate>& b_;
+    hal::StateInput* direct_;
   };
 
   void thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p, int which);
@@ -127,6 +136,7 @@ class FlightRuntime {
   WrenchTrajectory nmpc_traj_;
   std::int32_t nmpc_streak_{0};
   std::uint64_t nmpc_last_index_{0};
+  bool nmpc_flying_{false};
   // Allocation thread state.
   TrajectoryMsg traj_in_;
   bool have_traj_{false};

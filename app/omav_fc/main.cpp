@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
     RigidBodyState x0;
     x0.p_W_m = r0.p_W_m;
     x0.q_WB = r0.q_WB;
+    x0.v_B_m_s = r0.q_WB.conjugate() * r0.v_W_m_s;
+    x0.w_B_rad_s = r0.w_B_rad_s;
     plant.reset(x0);
     fc::SimWorld world(plant, pp.state_rate_hz, fault_plan);
 
@@ -146,6 +148,7 @@ int main(int argc, char** argv) {
     setup.allocator = &allocator;
     setup.sim = &world;
     setup.state_input = &world.state_input();
+    setup.nmpc_state_input = &world.state_input_nmpc();
     setup.actuator_output = &world.actuator_output();
     setup.log = &log;
     fc::FlightRuntime rt(setup);

@@ -25,6 +25,15 @@ nlohmann::json buckets(const runtime::HistogramSnapshot& h) {
       b[std::to_string(runtime::histogram_bucket_floor_us(i))] = h.counts[static_cast<std::size_t>(i)];
   return b;
 }
+// Wake-ups later than the spike threshold, in flight time (s since take-off).
+nlohmann::json spikes(const runtime::LoopHealth& h, std::int64_t t0_ns, double takeoff_s) {
+  nlohmann::json a = nlohmann::json::array();
+  const auto n = std::min<std::uint32_t>(h.spikes.load(), runtime::LoopHealth::kMaxSpikes);
+  for (std::uint32_t k = 0; k < n; ++k)
+    a.push_back({{"t_s", static_cast<double>(h.spike_release_ns[k].load() - t0_ns) * 1e-9 - takeoff_s},
+                 {"latency_ms", static_cast<double>(h.spike_latency_ns[k].load()) * 1e-6}});
+  return a;
+}
 nlohmann::json quantiles(const runtime::HistogramSnapshot& h) {
   return {{"n", h.n},
           {"p50", h.quantile_us(0.5)},
@@ -118,6 +127,7 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
         {"wake_latency_at_or_above_period", h->wake_latency.count_at_or_above_us(ti.health.period_ns / 1000)},
         {"compute_us", quantiles(h->compute)},
         {"wake_latency_hist_us", buckets(h->wake_latency)},
+        {"latency_spikes", spikes(ti.health, rt.t0_ns(), rt.takeoff_s.load())},
         {"heap_allocations_after_arm", ti.slot.allocations.load()},
         {"lock_acquisitions_after_arm", ti.slot.lock_calls.load()},
     };

@@ -9,6 +9,7 @@ SimWorld::SimWorld(sim::Plant& plant, double state_rate_hz, const FaultPlan& fau
       faults_(faults),
       state_period_ns_(static_cast<std::int64_t>(1e9 / state_rate_hz + 0.5)),
       state_in_(meas_),
+      state_in_nmpc_(meas_nmpc_),
       act_out_(cmd_, plant_now_ns_, faults.actuator_error_at_s) {}
 
 bool SimWorld::StateIn::read_latest(hal::StateMeasurement& out) noexcept {
@@ -39,6 +40,7 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
       hal::StateMeasurement m = plant_.measure();
       m.stamp_ns = t_ns;
       meas_.write(m);
+      meas_nmpc_.write(m);
       samples_.fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -59,6 +61,7 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
         if (faults_.state_nan_at_s >= 0.0 && t_s >= faults_.state_nan_at_s)
           m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN();
         meas_.write(m);
+        meas_nmpc_.write(m);
         samples_.fetch_add(1, std::memory_order_relaxed);
       }
     }

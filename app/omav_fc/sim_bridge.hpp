@@ -36,6 +36,8 @@ class SimWorld {
 
   /// HAL state input (read by exactly one thread: the allocation thread).
   hal::StateInput& state_input() noexcept { return state_in_; }
+  /// A second reader of the same samples, for the NMPC thread (one TripleBuffer per reader).
+  hal::StateInput& state_input_nmpc() noexcept { return state_in_nmpc_; }
   /// HAL actuator output (written by exactly one thread: the allocation thread).
   hal::ActuatorOutput& actuator_output() noexcept { return act_out_; }
   /// Newest truth (read by the allocation thread for the log).
@@ -77,12 +79,14 @@ class SimWorld {
   bool released_{false};
   std::atomic<std::int64_t> takeoff_ns_{-1};
   runtime::TripleBuffer<hal::StateMeasurement> meas_;
+  runtime::TripleBuffer<hal::StateMeasurement> meas_nmpc_;
   runtime::TripleBuffer<hal::ActuatorCommand> cmd_;
   runtime::TripleBuffer<SimTruth> truth_;
   std::atomic<std::int64_t> plant_now_ns_{0};
   std::atomic<std::uint64_t> steps_{0};
   std::atomic<std::uint64_t> samples_{0};
   StateIn state_in_;
+  StateIn state_in_nmpc_;
   ActOut act_out_;
 };
 

@@ -2,6 +2,7 @@
 // Health of one periodic real-time loop, in fixed storage: cycle and overrun counters plus
 // wake-up latency and compute-time histograms. Written by the loop's thread only, read by
 // the telemetry thread at any time (relaxed atomics; no locks, no heap).
+#include <array>
 #include <atomic>
 #include <cstdint>
 
@@ -18,6 +19,13 @@ struct LoopHealth {
   std::atomic<std::int64_t> last_compute_ns{0};
   LatencyHistogram wake_latency;                 // actual wake-up − scheduled release
   LatencyHistogram compute;                      // body run time
+  // The first kMaxSpikes wake-ups later than spike_threshold_ns (e.g. a frozen virtual CPU),
+  // with their release time, for the log. Written by the loop thread only.
+  static constexpr int kMaxSpikes = 64;
+  std::int64_t spike_threshold_ns{20'000'000};
+  std::atomic<std::uint32_t> spikes{0};
+  std::array<std::atomic<std::int64_t>, kMaxSpikes> spike_release_ns{};
+  std::array<std::atomic<std::int64_t>, kMaxSpikes> spike_latency_ns{};
 };
 
 /// Plain copy of a LoopHealth for reporting (non-real-time).

@@ -44,6 +44,14 @@ class PeriodicLoop {
       sleep_until_ns(release);
       const std::int64_t wake = monotonic_ns();
       h_.wake_latency.record(wake - release);
+      if (wake - release > h_.spike_threshold_ns) {
+        const std::uint32_t k = h_.spikes.load(std::memory_order_relaxed);
+        if (k < static_cast<std::uint32_t>(LoopHealth::kMaxSpikes)) {
+          h_.spike_release_ns[k].store(release, std::memory_order_relaxed);
+          h_.spike_latency_ns[k].store(wake - release, std::memory_order_relaxed);
+        }
+        h_.spikes.store(k + 1, std::memory_order_relaxed);
+      }
       body(Tick{index, release, wake});
       const std::int64_t end = monotonic_ns();
       h_.compute.record(end - wake);

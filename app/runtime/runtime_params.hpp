@@ -33,10 +33,10 @@ struct RuntimeParams {
   double sim_rate_hz{1000.0};      // --hal sim: plant stepping thread
   double status_rate_hz{1.0};      // status line
   bool lock_memory{true};          // mlockall(MCL_CURRENT | MCL_FUTURE)
-  // Phases: the plant steps at 0, the allocation reads its sample 0.5 ms later, the NMPC
-  // reads that estimate 0.5 ms after that, so no two threads of a CPU wake together.
-  ThreadRtParams nmpc{true, 79, 1, 256 * 1024, 1000000};
-  ThreadRtParams allocation{true, 80, 0, 256 * 1024, 500000};
+  // Phases: the plant steps at 0, the NMPC reads the sample 0.2 ms later, the allocation
+  // applies its trajectory at 1.5 ms, so no two threads of a CPU wake together.
+  ThreadRtParams nmpc{true, 79, 1, 256 * 1024, 200000};
+  ThreadRtParams allocation{true, 80, 0, 256 * 1024, 1500000};
   ThreadRtParams sim{true, 81, 0, 256 * 1024, 0};  // with alloc: a frozen CPU0 stalls both
   FailsafeParams failsafe;
 };

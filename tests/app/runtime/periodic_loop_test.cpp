@@ -80,3 +80,39 @@ TEST(PeriodicLoop, OverrunsAreCountedAndPastReleasesSkipped) {
 
 }  // namespace
 }  // namespace omav::runtime
+
+namespace omav::runtime {
+namespace {
+
+// Late wake-ups beyond the threshold are kept with their release times (first kMaxSpikes).
+TEST(PeriodicLoop, LateWakeUpsAreRecordedAsSpikes) {
+  LoopHealth h;
+  h.period_ns = 1'000'000;
+  h.spike_threshold_ns = -1;  // every wake-up counts: all releases must be recorded in order
+  PeriodicLoop loop(h);
+  std::atomic<bool> stop{false};
+  std::vector<Tick> ticks;
+  ticks.reserve(16);
+  loop.run(stop, [&](const Tick& t) noexcept {
+    ticks.push_back(t);
+    if (ticks.size() == 10) stop.store(true);
+  });
+  ASSERT_EQ(h.spikes.load(), 10u);
+  for (std::size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(h.spike_release_ns[i].load(), ticks[i].release_ns);
+    EXPECT_EQ(h.spike_latency_ns[i].load(), ticks[i].wake_ns - ticks[i].release_ns);
+  }
+  LoopHealth quiet;
+  quiet.period_ns = 1'000'000;
+  quiet.spike_threshold_ns = 1'000'000'000;  // 1 s: never
+  PeriodicLoop loop2(quiet);
+  std::atomic<bool> stop2{false};
+  int n = 0;
+  loop2.run(stop2, [&](const Tick&) noexcept {
+    if (++n == 10) stop2.store(true);
+  });
+  EXPECT_EQ(quiet.spikes.load(), 0u);
+}
+
+}  // namespace
+}  // namespace omav::runtime
