@@ -2,8 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/config_test_util.hpp"
+
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 namespace omav::config {
@@ -23,36 +24,12 @@ WrenchLimits vehicle_limits() {
   return l;
 }
 
-// Replace the first line matching `pattern` (a regex on one line) with `line`.
 std::string edit(const std::string& text, const std::string& pattern, const std::string& line) {
-  std::regex re(pattern);
-  std::string out, l;
-  std::istringstream in(text);
-  bool done = false;
-  while (std::getline(in, l)) {
-    if (!done && std::regex_search(l, re)) {
-      out += line + "\n";
-      done = true;
-    } else {
-      out += l + "\n";
-    }
-  }
-  EXPECT_TRUE(done) << "pattern not found: " << pattern;
-  return out;
+  return test::edit_line(text, pattern, line);
 }
 
 void expect_error(const std::string& text, const std::string& key, const std::string& expected) {
-  const YamlNode root = YamlNode::load_string(text, "test.yaml");
-  try {
-    parse_nmpc(root, vehicle_limits());
-    FAIL() << "no error for " << key;
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    EXPECT_EQ(e.file(), "test.yaml");
-    EXPECT_EQ(e.key(), key) << msg;
-    EXPECT_NE(msg.find(expected), std::string::npos) << msg;
-    EXPECT_EQ(msg.rfind("test.yaml: " + key + ": expected ", 0), 0u) << msg;
-  }
+  test::expect_config_error([](const YamlNode& n) { parse_nmpc(n, vehicle_limits()); }, text, key, expected);
 }
 
 TEST(NmpcConfig, ShippedSectionIsThePapersSetup) {

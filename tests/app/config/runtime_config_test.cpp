@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/config_test_util.hpp"
+
 #include <string>
 
 namespace omav::config {
@@ -27,21 +29,10 @@ runtime:
     recovery_cycles: 100
 )";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto i = s.find(from);
-  EXPECT_NE(i, std::string::npos) << from;
-  return s.replace(i, from.size(), to);
-}
+using test::replace;
 
 void expect_error(const std::string& yaml, const std::string& key, const std::string& what) {
-  try {
-    parse_runtime(YamlNode::load_string(yaml, "test.yaml"));
-    ADD_FAILURE() << "no error for " << key;
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(e.key(), key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-    EXPECT_EQ(e.file(), "test.yaml");
-  }
+  test::expect_config_error([](const YamlNode& n) { parse_runtime(n); }, yaml, key, what);
 }
 
 TEST(RuntimeConfig, ParsesEveryField) {

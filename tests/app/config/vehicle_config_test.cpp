@@ -2,8 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/config_test_util.hpp"
+
 #include <fstream>
-#include <regex>
 
 #include "app/config/pd_config.hpp"
 #include "app/config/scenario_config.hpp"
@@ -19,23 +20,8 @@ std::string shipped_text() {
   return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
-// Replace the first line matching `pattern` (a regex on one line) with `line`.
 std::string edit(const std::string& text, const std::string& pattern, const std::string& line) {
-  std::regex re(pattern);
-  std::string out;
-  std::istringstream in(text);
-  std::string l;
-  bool done = false;
-  while (std::getline(in, l)) {
-    if (!done && std::regex_search(l, re)) {
-      out += line + "\n";
-      done = true;
-    } else {
-      out += l + "\n";
-    }
-  }
-  EXPECT_TRUE(done) << "pattern not found: " << pattern;
-  return out;
+  return test::edit_line(text, pattern, line);
 }
 
 // Expects a ConfigError naming the file, the key and (a fragment of) what was expected.
