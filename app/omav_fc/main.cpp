@@ -23,6 +23,7 @@
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
 #include "app/flight/controller_factory.hpp"
+#include "app/omav_fc/can_bridge.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
 #include "app/omav_fc/report.hpp"
 #include "app/runtime/signals.hpp"
@@ -80,9 +81,14 @@ int main(int argc, char** argv) {
   std::string hal = "sim", config_path = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
   std::string scenario_name = "figure8", controller_name, out_dir = "out/fc", disturbance = "default";
   double duration_s = -1.0;
+  std::string iface;  // --hal can: CAN interface (default: config can.iface)
+  int state_port = 47800;
   std::vector<std::string> faults;
   bool no_rt = false, self_test = false;
-  app.add_option("--hal", hal, "hardware abstraction: sim")->check(CLI::IsMember({"sim"}));
+  app.add_option("--hal", hal, "hardware abstraction: sim|can")->check(CLI::IsMember({"sim", "can"}));
+  app.add_option("--iface", iface, "--hal can: CAN interface (default: config can.iface)");
+  app.add_option("--state-port", state_port, "--hal can: UDP port of the state input on 127.0.0.1")
+      ->check(CLI::Range(1, 65535));
   app.add_option("--config", config_path, "configuration file");
   app.add_option("--scenario", scenario_name, "scenario name from the config");
   app.add_option("--controller", controller_name, "controller (default: the best available)");
@@ -151,7 +157,18 @@ int main(int argc, char** argv) {
     setup.nmpc_state_input = &world.state_input_nmpc();
     setup.actuator_output = &world.actuator_output();
     setup.log = &log;
+    fc::CanBridge can_bridge;  // --hal can (declared before rt: outlives its threads)
+    if (hal == "can") {
+      std::string err, warn;
+      if (!can_bridge.open(config::parse_can(root), iface, static_cast<std::uint16_t>(state_port), &err, &warn)) {
+        std::cerr << "omav_fc: " << err << "\n";
+        return 1;
+      }
+      if (!warn.empty()) std::cerr << "omav_fc: " << warn << "\n";
+      can_bridge.apply(setup);
+    }
     fc::FlightRuntime rt(setup);
+    if (hal == "can") can_bridge.bind(rt);
 
     std::filesystem::create_directories(out_dir);
     std::vector<std::string> health_rows;
@@ -201,6 +218,7 @@ int main(int argc, char** argv) {
         std::printf("%s\n", fc::status_line(rt, t).c_str());
         std::fflush(stdout);
         health_rows.push_back(fc::health_csv_row(rt, t));
+        if (hal == "can") std::printf("%s\n", can_bridge.status_line(runtime::monotonic_ns()).c_str());
         next_status += status_period;
       }
       if (runtime::shutdown_requested()) {
@@ -216,13 +234,15 @@ int main(int argc, char** argv) {
     const double t_end = rt.now_s();
     std::printf("%s\n", fc::status_line(rt, t_end).c_str());
 
-    nlohmann::json summary = fc::runtime_summary(rt, true);
+    nlohmann::json summary = fc::runtime_summary(rt, hal == "sim");
     summary["scenario"] = scenario.name;
     summary["controller"] = controller_name;
     summary["armed"] = armed;
     summary["flight_s"] = t_end - t_arm;
     summary["shutdown_signal"] = runtime::shutdown_signal();
     summary["memory_locked"] = pr.memory_locked;
+    summary["hal"] = hal;
+    if (hal == "can") summary["can"] = can_bridge.summary(runtime::monotonic_ns());
     std::ofstream(out_dir + "/runtime.json") << summary.dump(2) << "\n";
     {
       std::ofstream h(out_dir + "/health.csv");

@@ -7,7 +7,14 @@
 //
 //   can_plant_emulator [--config FILE] [--iface vcan0] [--state-port 47800] [--duration S]
 //                      [--telemetry-hz 20] [--start X,Y,Z] [--silent-esc SLOT --fault-at S]
-//                      [--esc-errors SLOT] [--fifo PRIO]
+//                      [--esc-errors SLOT] [--fifo PRIO] [--scenario NAME] [--wait-for-arm]
+//
+// --scenario NAME: start in the scenario reference's state at t = 0 (position, attitude,
+// velocity, rate — as omav_sim and omav_fc --hal sim start). --wait-for-arm: the plant is
+// frozen (not stepped; its samples still go out, stamped now) until the first RawCommand
+// with a non-zero slot, so a vehicle can be armed where the scenario starts (as omav_fc's
+// --hal sim world is frozen until take-off). Both are used by the closed-loop HIL test
+// (tests/drivers/can_hal/hil_closed_loop.sh).
 //
 // Inverse maps (config `can:`): rotor r's speed = inverse raw map of
 // RawCommand.cmd[esc_index[r]] · direction[r]; unit u's tilt = (position(actuator_id[u]) −
@@ -19,11 +26,13 @@
 #include <time.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <string>
 
 #include "app/config/can_config.hpp"
+#include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
 #include "drivers/dronecan/messages.hpp"
@@ -36,6 +45,9 @@
 namespace dc = omav::drivers::dronecan;
 
 namespace {
+
+volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM: leave the loop, print the counters
+extern "C" void on_stop_signal(int) { g_stop = 1; }
 
 std::int64_t mono_ns() {
   timespec ts{};
@@ -67,6 +79,8 @@ int main(int argc, char** argv) {
   std::string config = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml", iface = "vcan0", start = "0,0,0";
   int port = 47800, silent_esc = -1, esc_errors = -1, fifo = 0, esc_node_base = 10, servo_node_base = 40;
   double duration = 0, telemetry_hz = 20, fault_at = 0;
+  std::string scenario_name;
+  bool wait_for_arm = false;
   app.add_option("--config", config, "configuration file");
   app.add_option("--iface", iface, "CAN interface");
   app.add_option("--state-port", port, "UDP port of omav_fc's state input on 127.0.0.1")->check(CLI::Range(1, 65535));
@@ -79,23 +93,34 @@ int main(int argc, char** argv) {
   app.add_option("--fifo", fifo, "SCHED_FIFO priority (0: off)")->check(CLI::Range(0, 99));
   app.add_option("--esc-node-base", esc_node_base)->check(CLI::Range(1, 100));
   app.add_option("--servo-node-base", servo_node_base)->check(CLI::Range(1, 100));
+  app.add_option("--scenario", scenario_name, "start in this scenario's reference state at t=0 (overrides --start)");
+  app.add_flag("--wait-for-arm", wait_for_arm, "plant frozen until the first non-zero RawCommand");
   CLI11_PARSE(app, argc, argv);
 
   omav::config::CanConfig cc;
   omav::sim::PlantParams pp;
+  omav::RigidBodyState x0;
   try {
     const auto root = omav::config::YamlNode::load_file(config);
     const auto vehicle = omav::config::parse_vehicle(root);
     pp = omav::config::parse_sim(root, vehicle, true);
     cc = omav::config::parse_can(root);
+    if (!scenario_name.empty()) {
+      const omav::config::Scenario sc = omav::config::parse_scenario(root, scenario_name);
+      const omav::ReferencePoint r0 = sc.reference->evaluate(0.0);
+      x0.p_W_m = r0.p_W_m;
+      x0.q_WB = r0.q_WB;
+      x0.v_B_m_s = r0.q_WB.conjugate() * r0.v_W_m_s;
+      x0.w_B_rad_s = r0.w_B_rad_s;
+    }
   } catch (const std::exception& e) {
     std::cerr << "can_plant_emulator: " << e.what() << "\n";
     return 2;
   }
   const auto& p = cc.actuators;
   omav::sim::Plant plant(pp);
-  omav::RigidBodyState x0;
-  if (std::sscanf(start.c_str(), "%lf,%lf,%lf", &x0.p_W_m.x(), &x0.p_W_m.y(), &x0.p_W_m.z()) != 3) {
+  if (scenario_name.empty() &&
+      std::sscanf(start.c_str(), "%lf,%lf,%lf", &x0.p_W_m.x(), &x0.p_W_m.y(), &x0.p_W_m.z()) != 3) {
     std::cerr << "can_plant_emulator: --start: expected X,Y,Z\n";
     return 2;
   }
@@ -124,6 +149,8 @@ int main(int argc, char** argv) {
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) std::cerr << "can_plant_emulator: SCHED_FIFO refused\n";
   }
 
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
   dc::Reassembler rx;
   Publisher pub{can};
   omav::hal::ActuatorCommand cmd;
@@ -138,6 +165,8 @@ int main(int argc, char** argv) {
   const auto telem_every = std::max<long>(1, std::lround(pp.physics_rate_hz / telemetry_hz));
   std::uint64_t raw_rx = 0, arr_rx = 0, bad_payload = 0, foreign = 0, states = 0;
   std::uint32_t seq = 0, injected_errors = 0;
+  bool released = !wait_for_arm;
+  long release_k = 0;
   const std::int64_t t0 = mono_ns();
   std::int64_t next = t0;
   // One wake-up per state period (200 Hz): drain the bus, step the physics
@@ -146,6 +175,7 @@ int main(int argc, char** argv) {
   for (long k = 0;;) {
     const double t = static_cast<double>(k) / pp.physics_rate_hz;
     if (duration > 0 && t >= duration) break;
+    if (g_stop != 0) break;
     // 1. Commands.
     dc::CanFrame f;
     while (can.try_receive(f)) {
@@ -173,6 +203,10 @@ int main(int argc, char** argv) {
                                                  (p.raw_max - p.raw_min);
         }
         cmd.armed = any;
+        if (any && !released) {
+          released = true;
+          release_k = k;
+        }
       } else if (tr.type->id == dc::kActuatorArrayCommand.id) {
         dc::ArrayCommand m;
         if (!dc::decode(tr.payload, tr.length, m)) {
@@ -193,10 +227,11 @@ int main(int argc, char** argv) {
     }
     // 2. Physics, with telemetry at its own rate.
     for (long j = 0; j < state_every; ++j, ++k) {
-    plant.step();
+    if (released) plant.step();
     if (k % telem_every == 0) {
       std::uint8_t buf[dc::kMaxPayloadBytes];
-      const bool faulting = static_cast<double>(k) / pp.physics_rate_hz >= fault_at;
+      // --fault-at counts from take-off with --wait-for-arm (flight time), else from start.
+      const bool faulting = released && static_cast<double>(k - release_k) / pp.physics_rate_hz >= fault_at;
       for (int r = 0; r < p.n_rotors; ++r) {
         const auto i = static_cast<std::size_t>(r);
         const int slot = p.esc_index[i];
@@ -245,7 +280,7 @@ int main(int argc, char** argv) {
   }
   const auto& c = rx.counters();
   const auto& x = plant.state();
-  std::printf("emulator: wall_s=%.2f ", static_cast<double>(mono_ns() - t0) * 1e-9);
+  std::printf("emulator: wall_s=%.2f plant_s=%.2f ", static_cast<double>(mono_ns() - t0) * 1e-9, plant.time_s());
   std::printf("emulator: kernel_drops=%llu rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
               "telemetry_frames=%llu telemetry_dropped=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
               "final_p_W=%.3f,%.3f,%.3f\n",

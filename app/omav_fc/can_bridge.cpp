@@ -1,0 +1,111 @@
+#include "app/omav_fc/can_bridge.hpp"
+
+#include <net/if.h>
+
+#include <cstdio>
+
+#include "app/runtime/periodic_loop.hpp"
+
+namespace omav::fc {
+
+std::int64_t MonotonicClock::now_ns() const noexcept { return runtime::monotonic_ns(); }
+
+bool RuntimeStateInput::read_latest(hal::StateMeasurement& out) noexcept {
+  if (rt_ == nullptr) return false;
+  if (!in_.read_latest(out)) return false;
+  out.stamp_ns -= rt_->t0_ns();  // sender's CLOCK_MONOTONIC → runtime time
+  return true;
+}
+
+bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint16_t state_port,
+                     std::string* error, std::string* warning) {
+  if (!iface.empty()) cfg.actuators.iface = iface;
+  iface_ = cfg.actuators.iface;
+  if (if_nametoindex(iface_.c_str()) == 0) {
+    *error = "--hal can: CAN interface '" + iface_ +
+             "' does not exist (create it, e.g. `ip link add dev " + iface_ +
+             " type vcan && ip link set up " + iface_ + "`, or run under tools/vcan-run)";
+    return false;
+  }
+  std::string e;
+  if (!can_.open(cfg.actuators, cfg.rx_fifo_priority, clock_, &e, warning)) {
+    *error = "--hal can: CAN interface '" + iface_ + "': " + e;
+    return false;
+  }
+  if (!can_.socket().link_up()) {
+    *error = "--hal can: CAN interface '" + iface_ + "' is down (ip link set up " + iface_ + ")";
+    can_.close();
+    return false;
+  }
+  if (!udp_.open(state_port, &e)) {
+    *error = "--hal can: state input UDP port " + std::to_string(state_port) + ": " + e;
+    can_.close();
+    return false;
+  }
+  return true;
+}
+
+void CanBridge::apply(FlightSetup& s) noexcept {
+  s.sim = nullptr;
+  s.state_input = &state_;
+  s.nmpc_state_input = nullptr;  // the UDP socket has one reader; the NMPC gets the forwarded sample
+  s.actuator_output = &can_.output();
+}
+
+void CanBridge::close() {
+  can_.close();
+  udp_.close();
+}
+
+nlohmann::json CanBridge::summary(std::int64_t now_mono_ns) {
+  const auto& sc = can_.socket().counters();
+  const auto rx = can_.rx();
+  const auto h = can_.health(now_mono_ns);
+  const auto& oc = can_.output().counters();
+  return nlohmann::json{
+      {"iface", iface_},
+      {"link_up", can_.socket().link_up()},
+      {"tx_frames", sc.tx_frames.load()},
+      {"tx_dropped_full", sc.tx_dropped_full.load()},
+      {"tx_dropped_down", sc.tx_dropped_down.load()},
+      {"tx_errors", sc.tx_errors.load()},
+      {"rx_frames", sc.rx_frames.load()},
+      {"rx_kernel_drops", sc.rx_kernel_drops.load()},
+      {"error_frames", sc.error_frames.load()},
+      {"link_down_events", sc.link_down_events.load()},
+      {"reopens", sc.reopens.load()},
+      {"writes", oc.writes.load()},
+      {"transfers_sent", oc.transfers_sent.load()},
+      {"transfers_dropped", oc.transfers_dropped.load()},
+      {"health_faulty_writes", oc.health_faulty_writes.load()},
+      {"invalid_commands", oc.invalid_commands.load()},
+      {"rx_transfers", rx.transfers},
+      {"rx_crc_errors", rx.crc_errors},
+      {"rx_toggle_errors", rx.toggle_errors},
+      {"rx_malformed", rx.malformed},
+      {"rx_timeouts", rx.timeouts},
+      {"health_ok", h.ok},
+      {"health_faults", h.faults},
+      {"escs_silent", h.escs_silent},
+      {"servos_silent", h.servos_silent},
+      {"escs_erroring", h.escs_erroring},
+      {"servos_off_track", h.servos_off_track},
+      {"state_received", udp_.received()},
+      {"state_malformed", udp_.malformed()},
+      {"state_out_of_order", udp_.out_of_order()}};
+}
+
+std::string CanBridge::status_line(std::int64_t now_mono_ns) const {
+  const auto& sc = can_.socket().counters();
+  const auto h = can_.health(now_mono_ns);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "[can %s] link %s tx %llu drop %llu/%llu health %s (esc silent %d) state rx %llu",
+                iface_.c_str(), can_.socket().link_up() ? "up" : "DOWN",
+                static_cast<unsigned long long>(sc.tx_frames.load()),
+                static_cast<unsigned long long>(sc.tx_dropped_full.load()),
+                static_cast<unsigned long long>(sc.tx_dropped_down.load()), h.ok ? "ok" : "FAULT", h.escs_silent,
+                static_cast<unsigned long long>(udp_.received()));
+  return buf;
+}
+
+}  // namespace omav::fc

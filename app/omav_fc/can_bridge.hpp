@@ -1,0 +1,77 @@
+#pragma once
+// --hal can for omav_fc (issue 6): actuator output = drivers/can_hal::CanHal (DroneCAN over
+// a SocketCAN interface, telemetry health folded into write() when
+// can.telemetry.health_fault_fails_write, so silent/erroring ESCs and servos reach the
+// runtime's failsafe as actuator write errors), state input = drivers/udp_state::UdpStateInput
+// (samples from sim_hal/programs/can_plant_emulator, or any sender of state_packet.hpp).
+//
+// Time bases: the CanHal clock is absolute CLOCK_MONOTONIC (as CanHal requires); the state
+// packets are stamped with the sender's CLOCK_MONOTONIC, and the runtime compares stamps with
+// its own time (monotonic − FlightRuntime::t0_ns()), so RuntimeStateInput subtracts t0.
+//
+//   fc::CanBridge can;
+//   if (!can.open(cfg, iface, port, &err, &warn)) ... (start-up: allocates, syscalls, thread)
+//   can.apply(setup);  fc::FlightRuntime rt(setup);  can.bind(rt);  rt.start(...)
+//
+// Real-time paths (state_input().read_latest, actuator_output().write) are noexcept, never
+// block and never allocate; summary() is for the non-RT telemetry thread.
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "app/config/can_config.hpp"
+#include "app/omav_fc/flight_runtime.hpp"
+#include "drivers/can_hal/can_hal.hpp"
+#include "drivers/udp_state/udp_state.hpp"
+#include "hal/clock.hpp"
+
+namespace omav::fc {
+
+/// Absolute CLOCK_MONOTONIC (the time base CanHal requires). Real-time safe.
+class MonotonicClock final : public hal::Clock {
+ public:
+  std::int64_t now_ns() const noexcept override;
+};
+
+/// UdpStateInput with stamps moved into the runtime's time base (stamp − t0). Before bind()
+/// no sample is delivered (the runtime's t0 is not known yet). One reader thread only.
+class RuntimeStateInput final : public hal::StateInput {
+ public:
+  explicit RuntimeStateInput(drivers::udp_state::UdpStateInput& in) noexcept : in_(in) {}
+  void bind(const FlightRuntime& rt) noexcept { rt_ = &rt; }
+  bool read_latest(hal::StateMeasurement& out) noexcept override;
+
+ private:
+  drivers::udp_state::UdpStateInput& in_;
+  const FlightRuntime* rt_{nullptr};
+};
+
+class CanBridge {
+ public:
+  CanBridge() : state_(udp_) {}
+  /// iface empty: cfg.actuators.iface. False with *error set if the interface is missing or
+  /// down, the socket cannot be opened or the UDP port cannot be bound.
+  bool open(config::CanConfig cfg, const std::string& iface, std::uint16_t state_port, std::string* error,
+            std::string* warning);
+  /// Point the FlightSetup at the CAN output and UDP state input (no simulated world).
+  void apply(FlightSetup& s) noexcept;
+  /// After constructing the runtime, before start(): the state time base.
+  void bind(const FlightRuntime& rt) noexcept { state_.bind(rt); }
+  void close();
+
+  /// Counters and health for runtime.json (non-RT; allocates).
+  nlohmann::json summary(std::int64_t now_mono_ns);
+  /// One short status line (non-RT).
+  std::string status_line(std::int64_t now_mono_ns) const;
+  const std::string& iface() const noexcept { return iface_; }
+
+ private:
+  MonotonicClock clock_;
+  drivers::can_hal::CanHal can_;
+  drivers::udp_state::UdpStateInput udp_;
+  RuntimeStateInput state_;
+  std::string iface_;
+};
+
+}  // namespace omav::fc

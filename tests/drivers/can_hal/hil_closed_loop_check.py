@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Assertions of tests/drivers/can_hal/hil_closed_loop.sh on the files the flight wrote.
+Usage: hil_closed_loop_check.py MODE OUTDIR SECONDS RMSE_TOL FAULT_AT VCAN_RC
+Prints the measured figures, exits 1 on any failed check."""
+import json, math, re, sys
+
+mode, out, secs, tol, fault_at, vrc = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), int(sys.argv[6])
+fails = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        fails.append(what)
+
+
+def load(p):
+    try:
+        with open(p) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        check(False, "read %s: %s" % (p, e))
+        sys.exit(1)
+
+
+def rmse3(m):
+    r = m["position_rmse_m"]
+    return math.sqrt(r["x"] ** 2 + r["y"] ** 2 + r["z"] ** 2)
+
+
+check(vrc == 0, "vcan-run / omav_fc exit code %d == 0" % vrc)
+rt = load(out + "/fc/runtime.json")
+met = load(out + "/fc/metrics.json")
+fc_txt = open(out + "/fc.txt").read()
+emu_txt = open(out + "/emulator.txt").read()
+can = rt.get("can", {})
+alloc = rt["threads"]["alloc"]
+fs = rt["failsafe"]
+flight_s = rt["flight_s"]
+rate_hz = alloc["cycles"] / max(1e-9, flight_s + 0.2)  # warm-up 0.2 s + flight (approx.)
+emu = dict(re.findall(r"(\w+)=([-\w.,]+)", emu_txt))
+print("measured: flight_s=%.2f alloc cycles=%d (%.1f Hz) overruns=%d missed_periods=%d wake p99=%s us" %
+      (flight_s, alloc["cycles"], rate_hz, alloc["overruns"], alloc["missed_periods"],
+       alloc["wake_latency_us"].get("p99") if isinstance(alloc["wake_latency_us"], dict) else alloc["wake_latency_us"]))
+print("measured: can tx_frames=%s dropped_full=%s dropped_down=%s tx_errors=%s link_down_events=%s reopens=%s "
+      "health_faulty_writes=%s rx_transfers=%s state_received=%s" %
+      tuple(can.get(k) for k in ("tx_frames", "tx_dropped_full", "tx_dropped_down", "tx_errors", "link_down_events",
+                                 "reopens", "health_faulty_writes", "rx_transfers", "state_received")))
+print("measured: emulator raw_commands=%s array_commands=%s kernel_drops=%s wall_s=%s plant_s=%s telemetry_dropped=%s" %
+      tuple(emu.get(k) for k in ("raw_commands", "array_commands", "kernel_drops", "wall_s", "plant_s", "telemetry_dropped")))
+print("measured: failsafe final_mode=%s reason=%s transitions=%s pd_ticks=%s output_errors=%s" %
+      (fs["final_mode"], fs["reason"], fs["transitions"], fs["pd_ticks"], fs["output_errors"]))
+heap = {k: v["heap_allocations_after_arm"] for k, v in rt["threads"].items()}
+check(all(v == 0 for v in heap.values()), "no heap allocation in the real-time threads after arming (%s)" % heap)
+check(fs["nonfinite_commands_to_hal"] == 0, "no non-finite command reached the CAN HAL")
+writes = can.get("writes", 0)
+raw = int(emu.get("raw_commands", "0"))
+
+if mode == "fly":
+    sim = load(out + "/sim/metrics.json")
+    r_fc, r_sim = rmse3(met), rmse3(sim)
+    print("measured: position RMSE omav_fc --hal can %.4f m, omav_sim %.4f m, ratio %.3f (per axis fc %s sim %s)" %
+          (r_fc, r_sim, r_fc / r_sim, met["position_rmse_m"], sim["position_rmse_m"]))
+    check(abs(flight_s - secs) < 1.0, "flew the whole %.0f s (%.2f s)" % (secs, flight_s))
+    check(r_fc <= (1.0 + tol) * r_sim, "position RMSE %.4f m within %.0f %% of omav_sim's %.4f m" % (r_fc, 100 * tol, r_sim))
+    check(rate_hz > 190.0, "allocation loop kept ~200 Hz (%.1f Hz)" % rate_hz)
+    check("-> failsafe" not in fc_txt and fs["pd_ticks"] == 0, "no failsafe during the flight (pd_ticks %s)" % fs["pd_ticks"])
+    check(raw >= 0.95 * writes, "emulator decoded >= 95 %% of the RawCommands (%d of %d writes)" % (raw, writes))
+elif mode == "esc-silent":
+    m = re.search(r"t=([\d.]+) s mode tracking -> failsafe \(reason actuator_error\)", fc_txt)
+    arm = re.search(r"armed and tracking at t=([\d.]+) s", fc_txt)
+    check(m is not None, "failsafe entered with reason actuator_error (ESC silent)")
+    if m and arm:
+        dt = float(m.group(1)) - float(arm.group(1))
+        print("measured: failsafe %.3f s after take-off (fault at %.2f s)" % (dt, fault_at))
+        check(fault_at <= dt <= fault_at + 1.0, "failsafe %.3f s after take-off, within 1 s of the fault at %.2f s" % (dt, fault_at))
+    check(can.get("escs_silent", 0) >= 1, "health records the silent ESC (escs_silent=%s)" % can.get("escs_silent"))
+    check(can.get("health_faulty_writes", 0) >= 10, "faulty-health writes counted (%s)" % can.get("health_faulty_writes"))
+    check(fs["output_errors"] >= 10, "output errors counted by the runtime (%s)" % fs["output_errors"])
+elif mode == "link-flap":
+    check(can.get("link_down_events", 0) >= 1, "link-down event counted (%s)" % can.get("link_down_events"))
+    check(can.get("reopens", 0) >= 1, "socket reopened after the link came up (%s)" % can.get("reopens"))
+    check(can.get("tx_dropped_down", 0) + can.get("tx_errors", 0) > 0, "send errors while down counted")
+    check(fs["output_errors"] > 0, "output errors counted by the runtime (%s)" % fs["output_errors"])
+    check(rate_hz > 190.0, "allocation loop kept ~200 Hz through the flap (%.1f Hz)" % rate_hz)
+    check(abs(flight_s - secs) < 1.0 and "-> disarmed" not in fc_txt,
+          "still flying at the end (%.2f s of %.0f): no failsafe disarm" % (flight_s, secs))
+    check(fs["output_errors"] < 0.5 * writes, "writes succeed again after the flap (%s errors of %s)" % (fs["output_errors"], writes))
+    check(raw >= 0.8 * writes, "emulator got commands again after the flap (%d RawCommands of %d writes)" % (raw, writes))
+    pmax = met["position_max_abs_m"]
+    check(max(pmax.values()) < 0.5, "position error stayed below 0.5 m (%s)" % pmax)
+else:
+    check(False, "unknown mode " + mode)
+print("RESULT %s: %s" % (mode, "PASS" if not fails else "FAIL (%d)" % len(fails)))
+sys.exit(1 if fails else 0)
