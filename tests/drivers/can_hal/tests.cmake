@@ -34,3 +34,36 @@ add_test(NAME drivers_can_hil_a_flood
                  ${PROJECT_SOURCE_DIR}/config/omav.yaml ${OMAV_HIL_SECONDS} vcan0)
 set_tests_properties(drivers_can_hil_a_flood PROPERTIES LABELS "hil" TIMEOUT 240
                      ENVIRONMENT "OMAV_VCAN_TIMEOUT=200;FLOOD=1")
+
+# `omav_fc --hal can` without the interface: a clear error and a non-zero exit (runs anywhere,
+# no vcan needed).
+add_test(NAME drivers_can_fc_missing_iface
+         COMMAND sh -c "out=$($<TARGET_FILE:omav_fc> --hal can --iface omavnocan0 --no-rt --duration 1 --out ${CMAKE_CURRENT_BINARY_DIR}/can_fc_missing 2>&1); rc=$?; echo \"$out rc=$rc\"; [ $rc = 1 ] && echo \"$out\" | grep -q \"CAN interface 'omavnocan0' does not exist\"")
+
+# HIL (b)/(c) closed loop: tests/drivers/can_hal/hil_closed_loop.sh flies `omav_fc --hal can`
+# against can_plant_emulator on vcan0 (through tools/vcan-run): fly (figure eight 15 s, position
+# RMSE within 20 % of omav_sim's, ~200 Hz kept, no failsafe), esc-silent (ESC 3 stops
+# reporting mid-flight → failsafe reason actuator_error), link-flap (vcan0 down 0.3 s mid-
+# flight → rate kept, errors and the link-down event counted, socket reopened, still flying).
+# NOT registered by default: inside User-Mode Linux on the project's loaded 2-core host
+# (load average ~5) the single guest CPU cannot run omav_fc's 200 Hz loop with 8 CAN frames per
+# tick plus the emulator. Measured 2026-12-12 (TELEM_HZ=5): the allocation loop achieved
+# 72-95 Hz instead of 200 (wake latency p99 47-65 ms, 690-790 overruns in 15 s), the NMPC
+# failsafe (nmpc_unhealthy) took over after ~1 s, position RMSE 0.121 m vs omav_sim's 0.0042 m;
+# the bus itself lost nothing (emulator decoded 1146/1146 RawCommands and ArrayCommands, 0
+# kernel drops). On a machine with host vcan, or an idle host, configure with
+# -DOMAV_HIL_CLOSED_LOOP=ON and run `ctest -L hil-closed-loop`.
+option(OMAV_HIL_CLOSED_LOOP "Register the closed-loop CAN HIL tests (label hil-closed-loop)" OFF)
+if(OMAV_HIL_CLOSED_LOOP)
+  foreach(mode fly esc-silent link-flap)
+    add_test(NAME drivers_can_hil_closed_loop_${mode}
+             COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/hil_closed_loop.sh ${mode} $<TARGET_FILE:omav_fc>
+                     $<TARGET_FILE:can_plant_emulator> $<TARGET_FILE:omav_sim>
+                     ${PROJECT_SOURCE_DIR}/config/omav.yaml 15 ${CMAKE_CURRENT_BINARY_DIR}/hil_closed_loop_${mode})
+    set_tests_properties(drivers_can_hil_closed_loop_${mode} PROPERTIES LABELS "hil-closed-loop" TIMEOUT 300
+                         RUN_SERIAL TRUE ENVIRONMENT "OMAV_VCAN_TIMEOUT=240")
+  endforeach()
+else()
+  message(STATUS "CAN closed-loop HIL tests (hil-closed-loop) not registered: -DOMAV_HIL_CLOSED_LOOP=ON "
+                 "(see tests/drivers/can_hal/tests.cmake for why)")
+endif()
