@@ -14,13 +14,13 @@
 #   MODE link-flap  : vcan0 down for DOWN_S s at FAULT_AT s of flight, then up: the allocation
 #                     loop keeps its rate, the send errors and the link-down event are counted,
 #                     the socket reopens, commands reach the emulator again after the flap.
-# Environment: SCENARIO (figure8), TELEM_HZ (10; health timeouts scaled to 3.5 periods),
+# Environment: SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
 # FAULT_AT (SECONDS/2), DOWN_S (0.3), RMSE_TOL (0.20), STATE_PORT (47811).
 set -u
 MODE=$1; FC=$2; EMU=$3; SIM=$4; CFG0=$5; SECS=${6:-15}
 OUT=${7:-$(mktemp -d /tmp/hil_closed_loop.XXXXXX)}
 SCENARIO=${SCENARIO:-figure8}
-TELEM_HZ=${TELEM_HZ:-10}
+TELEM_HZ=${TELEM_HZ:-5}
 FAULT_AT=${FAULT_AT:-$(echo "$SECS" | awk '{print $1/2}')}
 DOWN_S=${DOWN_S:-0.3}
 RMSE_TOL=${RMSE_TOL:-0.20}

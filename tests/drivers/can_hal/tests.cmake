@@ -46,12 +46,22 @@ add_test(NAME drivers_can_fc_missing_iface
 # reporting mid-flight → failsafe reason actuator_error), link-flap (vcan0 down 0.3 s mid-
 # flight → rate kept, errors and the link-down event counted, socket reopened, still flying).
 # NOT registered by default: inside User-Mode Linux on the project's loaded 2-core host
-# (load average ~5) the single guest CPU cannot run omav_fc's 200 Hz loop with 8 CAN frames per
-# tick plus the emulator. Measured 2026-12-12 (TELEM_HZ=5): the allocation loop achieved
-# 72-95 Hz instead of 200 (wake latency p99 47-65 ms, 690-790 overruns in 15 s), the NMPC
-# failsafe (nmpc_unhealthy) took over after ~1 s, position RMSE 0.121 m vs omav_sim's 0.0042 m;
-# the bus itself lost nothing (emulator decoded 1146/1146 RawCommands and ArrayCommands, 0
-# kernel drops). On a machine with host vcan, or an idle host, configure with
+# (load average 2.3-5 from the other builds) the single guest CPU cannot carry omav_fc's 200 Hz
+# loop with 8 CAN frames per tick plus the emulator. Measured 2026-12-12, 15 s figure eight,
+# TELEM_HZ=5 (esc/actuator Status per device; health timeouts 0.7 s):
+#   emulator FIFO 85 (above the sender, default): alloc loop 72-95 Hz achieved (1146-1463
+#     cycles in 15 s; wake latency p99 33-65 ms; alloc compute p50 1.0-6.9 ms incl. the 8
+#     writes), NMPC failsafe (nmpc_unhealthy) after 0.7-1.2 s, PD flies the rest: position
+#     RMSE 0.118-0.121 m vs omav_sim's 0.0042 m (ratio ~28), one run lost the vehicle
+#     (3.8 m); the bus lost nothing (emulator decoded 856/858 .. 1146/1146 RawCommands and
+#     ArrayCommands, 0 kernel drops, 0 CRC/toggle errors);
+#   emulator FIFO 80 (equal): 85 Hz, same failsafe, RMSE 0.1185 m;
+#   emulator FIFO 70 (below): alloc ~190 Hz (wake p99 4.7 ms) but the emulator starves
+#     (279 state samples in 15 s instead of 3000): arming refused, no flight.
+# link-flap passed every check but the rate (link-down/reopen counted, 345 frames dropped
+# while down, 189 write errors, PD kept flying, max position error 0.26 m); esc-silent could
+# not isolate the fault (telemetry gaps from the stalls faulted the health before the
+# injected silence). On a machine with host vcan, or an idle host, configure with
 # -DOMAV_HIL_CLOSED_LOOP=ON and run `ctest -L hil-closed-loop`.
 option(OMAV_HIL_CLOSED_LOOP "Register the closed-loop CAN HIL tests (label hil-closed-loop)" OFF)
 if(OMAV_HIL_CLOSED_LOOP)
