@@ -58,20 +58,31 @@ add_test(NAME drivers_can_fc_missing_iface
 #   emulator FIFO 80 (equal): 85 Hz, same failsafe, RMSE 0.1185 m;
 #   emulator FIFO 70 (below): alloc ~190 Hz (wake p99 4.7 ms) but the emulator starves
 #     (279 state samples in 15 s instead of 3000): arming refused, no flight.
-# link-flap passed every check but the rate (link-down/reopen counted, 345 frames dropped
+# esc-silent (ESC 3 silent 0.2 s after take-off, 10 Hz telemetry, 6 s): passed 2 of 4 runs
+# (failsafe reason actuator_error 0.699/0.705 s after take-off, escs_silent=1, 209-215 write
+# errors, disarm after 200 consecutive errors at 65-67 Hz); in the other two the NMPC failsafe
+# (UML stalls) came first. link-flap passed every check but the rate (link-down/reopen counted, 345 frames dropped
 # while down, 189 write errors, PD kept flying, max position error 0.26 m); esc-silent could
-# not isolate the fault (telemetry gaps from the stalls faulted the health before the
-# injected silence). On a machine with host vcan, or an idle host, configure with
+# not isolate a fault injected at 7.5 s (telemetry gaps from the stalls had faulted the health
+# before it at 5 Hz telemetry). On a machine with host vcan, or an idle host, configure with
 # -DOMAV_HIL_CLOSED_LOOP=ON and run `ctest -L hil-closed-loop`.
 option(OMAV_HIL_CLOSED_LOOP "Register the closed-loop CAN HIL tests (label hil-closed-loop)" OFF)
 if(OMAV_HIL_CLOSED_LOOP)
+  # esc-silent: the ESC goes silent 0.2 s after take-off with 10 Hz telemetry (0.35 s
+  # timeouts), so the fault is detected before UML stalls can trip the NMPC failsafe.
   foreach(mode fly esc-silent link-flap)
+    set(_secs 15)
+    set(_env "OMAV_VCAN_TIMEOUT=240")
+    if(mode STREQUAL "esc-silent")
+      set(_secs 6)
+      set(_env "OMAV_VCAN_TIMEOUT=240;FAULT_AT=0.2;TELEM_HZ=10")
+    endif()
     add_test(NAME drivers_can_hil_closed_loop_${mode}
              COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/hil_closed_loop.sh ${mode} $<TARGET_FILE:omav_fc>
                      $<TARGET_FILE:can_plant_emulator> $<TARGET_FILE:omav_sim>
-                     ${PROJECT_SOURCE_DIR}/config/omav.yaml 15 ${CMAKE_CURRENT_BINARY_DIR}/hil_closed_loop_${mode})
+                     ${PROJECT_SOURCE_DIR}/config/omav.yaml ${_secs} ${CMAKE_CURRENT_BINARY_DIR}/hil_closed_loop_${mode})
     set_tests_properties(drivers_can_hil_closed_loop_${mode} PROPERTIES LABELS "hil-closed-loop" TIMEOUT 300
-                         RUN_SERIAL TRUE ENVIRONMENT "OMAV_VCAN_TIMEOUT=240")
+                         RUN_SERIAL TRUE ENVIRONMENT "${_env}")
   endforeach()
 else()
   message(STATUS "CAN closed-loop HIL tests (hil-closed-loop) not registered: -DOMAV_HIL_CLOSED_LOOP=ON "
