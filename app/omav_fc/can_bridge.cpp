@@ -11,9 +11,9 @@ namespace omav::fc {
 std::int64_t MonotonicClock::now_ns() const noexcept { return runtime::monotonic_ns(); }
 
 bool RuntimeStateInput::read_latest(hal::StateMeasurement& out) noexcept {
-  if (rt_ == nullptr) return false;
+  if (tb_ == nullptr) return false;
   if (!in_.read_latest(out)) return false;
-  out.stamp_ns -= rt_->t0_ns();  // sender's CLOCK_MONOTONIC → runtime time
+  out.stamp_ns -= tb_->t0_ns();  // sender's CLOCK_MONOTONIC → runtime time
   return true;
 }
 

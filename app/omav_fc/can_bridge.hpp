@@ -34,17 +34,25 @@ class MonotonicClock final : public hal::Clock {
   std::int64_t now_ns() const noexcept override;
 };
 
+/// Where the runtime's t = 0 lies on CLOCK_MONOTONIC (valid once the runtime's loops run).
+class TimeBase {
+ public:
+  virtual ~TimeBase() = default;
+  virtual std::int64_t t0_ns() const noexcept = 0;
+};
+
 /// UdpStateInput with stamps moved into the runtime's time base (stamp − t0). Before bind()
 /// no sample is delivered (the runtime's t0 is not known yet). One reader thread only.
+/// read_latest() is noexcept, non-blocking and allocation-free.
 class RuntimeStateInput final : public hal::StateInput {
  public:
   explicit RuntimeStateInput(drivers::udp_state::UdpStateInput& in) noexcept : in_(in) {}
-  void bind(const FlightRuntime& rt) noexcept { rt_ = &rt; }
+  void bind(const TimeBase& tb) noexcept { tb_ = &tb; }
   bool read_latest(hal::StateMeasurement& out) noexcept override;
 
  private:
   drivers::udp_state::UdpStateInput& in_;
-  const FlightRuntime* rt_{nullptr};
+  const TimeBase* tb_{nullptr};
 };
 
 class CanBridge {
@@ -57,7 +65,10 @@ class CanBridge {
   /// Point the FlightSetup at the CAN output and UDP state input (no simulated world).
   void apply(FlightSetup& s) noexcept;
   /// After constructing the runtime, before start(): the state time base.
-  void bind(const FlightRuntime& rt) noexcept { state_.bind(rt); }
+  void bind(const FlightRuntime& rt) noexcept {
+    tb_.rt = &rt;
+    state_.bind(tb_);
+  }
   void close();
 
   /// Counters and health for runtime.json (non-RT; allocates).
@@ -67,7 +78,12 @@ class CanBridge {
   const std::string& iface() const noexcept { return iface_; }
 
  private:
+  struct RuntimeTimeBase final : TimeBase {
+    const FlightRuntime* rt{nullptr};
+    std::int64_t t0_ns() const noexcept override { return rt->t0_ns(); }
+  };
   MonotonicClock clock_;
+  RuntimeTimeBase tb_;
   drivers::can_hal::CanHal can_;
   drivers::udp_state::UdpStateInput udp_;
   RuntimeStateInput state_;

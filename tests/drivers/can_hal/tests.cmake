@@ -35,6 +35,11 @@ add_test(NAME drivers_can_hil_a_flood
 set_tests_properties(drivers_can_hil_a_flood PROPERTIES LABELS "hil" TIMEOUT 240
                      ENVIRONMENT "OMAV_VCAN_TIMEOUT=200;FLOOD=1")
 
+# omav_fc's --hal can glue (app/omav_fc/can_bridge.cpp is part of the omav_fc executable, so
+# it is compiled into this test too): state time base, heap-free state path, clock, errors.
+omav_add_gtest(${CMAKE_CURRENT_LIST_DIR}/fc_can_bridge_check.cpp omav_drivers omav_runtime)
+target_sources(drivers_can_hal_fc_can_bridge_check PRIVATE ${PROJECT_SOURCE_DIR}/app/omav_fc/can_bridge.cpp)
+
 # `omav_fc --hal can` without the interface: a clear error and a non-zero exit (runs anywhere,
 # no vcan needed).
 add_test(NAME drivers_can_fc_missing_iface
