@@ -67,7 +67,8 @@ add_test(NAME drivers_can_fc_missing_iface
 # (failsafe reason actuator_error 0.699/0.705 s after take-off, escs_silent=1, 209-215 write
 # errors, disarm after 200 consecutive errors at 65-67 Hz); in the other two the NMPC failsafe
 # (UML stalls) came first. link-flap passed every check but the rate (link-down/reopen counted, 345 frames dropped
-# while down, 189 write errors, PD kept flying, max position error 0.26 m); esc-silent could
+# while down, 189 write errors, PD kept flying, max position error 0.26 m; a repeat at load 4.7: telemetry gaps faulted the
+# health, actuator_error failsafe at 3.75 s and disarm at 5.85 s, before the flap); esc-silent could
 # not isolate a fault injected at 7.5 s (telemetry gaps from the stalls had faulted the health
 # before it at 5 Hz telemetry). On a machine with host vcan, or an idle host, configure with
 # -DOMAV_HIL_CLOSED_LOOP=ON and run `ctest -L hil-closed-loop`.
