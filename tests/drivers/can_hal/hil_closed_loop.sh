@@ -14,7 +14,7 @@
 #   MODE link-flap  : vcan0 down for DOWN_S s at FAULT_AT s of flight, then up: the allocation
 #                     loop keeps its rate, the send errors and the link-down event are counted,
 #                     the socket reopens, commands reach the emulator again after the flap.
-# Environment: SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
+# Environment: HIL_NOISE (off: fly zeroes sim.noise in both runs; on), SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
 # FAULT_AT (SECONDS/2), DOWN_S (0.3), RMSE_TOL (0.20), STATE_PORT (47811).
 set -u
 MODE=$1; FC=$2; EMU=$3; SIM=$4; CFG0=$5; SECS=${6:-15}
@@ -60,6 +60,13 @@ fi
 CFG="$OUT/omav.yaml"
 TIMEOUT_S=$(echo "$TELEM_HZ" | awk '{print 3.5/$1}')
 sed -e "s/^\(    esc_timeout_s:\).*/\1 $TIMEOUT_S/" -e "s/^\(    servo_timeout_s:\).*/\1 $TIMEOUT_S/" "$CFG0" > "$CFG"
+# fly: sensor noise off (sim.noise) in both runs. omav_fc --hal can logs the received state
+# samples (it has no truth) while omav_sim logs the truth, so with the configured noise
+# (2 mm/axis) omav_fc's position RMSE would carry ~3.5 mm of noise on top of omav_sim's ~4 mm.
+if [ "$MODE" = fly ] && [ "${HIL_NOISE:-off}" = off ]; then
+  awk '/^  noise:/ {n=1; print; next} n && /^(  [^ ]|[^ ])/ {n=0}
+       n { sub(/:.*/, ": 0.0") } { print }' "$CFG" > "$CFG.tmp" && mv "$CFG.tmp" "$CFG"
+fi
 export CFG
 
 if [ "$MODE" = fly ]; then
