@@ -60,6 +60,9 @@ add_test(NAME drivers_can_fc_missing_iface
 #     RMSE 0.118-0.121 m vs omav_sim's 0.0042 m (ratio ~28), one run lost the vehicle
 #     (3.8 m); the bus lost nothing (emulator decoded 856/858 .. 1146/1146 RawCommands and
 #     ArrayCommands, 0 kernel drops, 0 CRC/toggle errors);
+#   same with sensor noise off (the script's fly default since; omav_sim 0.0034 m) at load
+#     4.2: alloc 45 Hz (wake p99 95 ms), NMPC failsafe at 0.65 s, vehicle lost (8.2 m RMSE),
+#     failsafe disarm at 6.8 s;
 #   emulator FIFO 80 (equal): 85 Hz, same failsafe, RMSE 0.1185 m;
 #   emulator FIFO 70 (below): alloc ~190 Hz (wake p99 4.7 ms) but the emulator starves
 #     (279 state samples in 15 s instead of 3000): arming refused, no flight.
