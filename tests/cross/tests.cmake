@@ -30,8 +30,14 @@ if(NOT CMAKE_CROSSCOMPILING)
   return()
 endif()
 
-set(OMAV_CROSS_TEST_REGEX "^(core_.*|drivers_.*(codec|dronecan).*)_test$" CACHE STRING
-    "Test executables (target names) run under emulation in the cross build")
+# Test executables (target names) run under emulation: all of core (math, model, allocation,
+# control, estimation, nmpc, qp, reference) and the drivers' pure codecs (DroneCAN frames, the
+# CAN actuator mapping, the UDP state packet). A plain variable so edits reach existing
+# build dirs; -DOMAV_CROSS_TEST_REGEX_OVERRIDE=... replaces it.
+set(OMAV_CROSS_TEST_REGEX "^(core_.*|drivers_(dronecan|can_hal|udp_state)_.*)_test$")
+if(OMAV_CROSS_TEST_REGEX_OVERRIDE)
+  set(OMAV_CROSS_TEST_REGEX "${OMAV_CROSS_TEST_REGEX_OVERRIDE}")
+endif()
 set(OMAV_CROSS_DEPLOY_TARGETS omav_fc omav_can CACHE STRING
     "Onboard executables built and ELF-checked by the cross build (those that exist)")
 set(OMAV_CROSS_GTEST_FILTER "-*DeathTest*" CACHE STRING
@@ -41,9 +47,9 @@ set(OMAV_CROSS_GTEST_FILTER "-*DeathTest*" CACHE STRING
 # suite does; under emulation the point is aarch64 code generation and arithmetic, which
 # every other case of the same code exercises. OMAV_CROSS_FULL=ON (tools/omav cross --full)
 # runs them too.
+# (A plain variable, not a cache entry, so that editing the list reaches existing build dirs.)
 set(OMAV_CROSS_SLOW_CASES
-    "NmpcController.ClosedLoopFigureEight*:NmpcController.LeadAndLateralForceBound*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*"
-    CACHE STRING "gtest patterns left out of the emulated run unless OMAV_CROSS_FULL")
+    "NmpcController.ClosedLoopFigureEight*:NmpcController.LeadAndLateralForceBound*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*")
 option(OMAV_CROSS_FULL "Emulated run includes OMAV_CROSS_SLOW_CASES" OFF)
 set(_filter "${OMAV_CROSS_GTEST_FILTER}")
 if(NOT OMAV_CROSS_FULL AND OMAV_CROSS_SLOW_CASES)
@@ -56,8 +62,11 @@ option(OMAV_CROSS_PER_CASE_TESTS
 # The per-case tests that omav_add_gtest() discovered would run every case in its own qemu
 # process and include death tests that hang; in a cross build only the per-executable tests
 # below are registered.
+# Deferred to the end of tests/CMakeLists.txt, so that gtest executables added by other
+# folders' tests.cmake (included after this file) are covered too.
 if(NOT OMAV_CROSS_PER_CASE_TESTS)
-  set_property(DIRECTORY PROPERTY TEST_INCLUDE_FILES "")
+  cmake_language(DEFER DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                 CALL set_property DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTY TEST_INCLUDE_FILES "")
 endif()
 
 set(_cross_dir ${CMAKE_CURRENT_LIST_DIR})
