@@ -48,7 +48,9 @@ bool BitReader::get_bit() noexcept {
     underflow_ = true;
     return false;
   }
-  const bool b = ((buf_[pos_bits_ / 8] >> (7 - pos_bits_ % 8)) & 1u) != 0;
+  const unsigned byte = buf_[pos_bits_ / 8];
+  const unsigned shift = 7u - static_cast<unsigned>(pos_bits_ % 8u);
+  const bool b = ((byte >> shift) & 1u) != 0;
   ++pos_bits_;
   return b;
 }
