@@ -17,6 +17,12 @@ bool RuntimeStateInput::read_latest(hal::StateMeasurement& out) noexcept {
   return true;
 }
 
+std::int64_t CommandMonotonicClock::now_ns(const hal::ActuatorCommand& cmd) const noexcept {
+  if (!enabled_ || cmd.stamp_ns <= 0) return -1;
+  const std::int64_t t0 = tb_.t0_ns();
+  return t0 > 0 ? cmd.stamp_ns + t0 : -1;
+}
+
 bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint16_t state_port,
                      std::string* error, std::string* warning) {
   if (!iface.empty()) cfg.actuators.iface = iface;
@@ -37,6 +43,7 @@ bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint1
     can_.close();
     return false;
   }
+  can_.output().set_command_clock(&cmd_clock_);
   if (!udp_.open(state_port, &e)) {
     *error = "--hal can: state input UDP port " + std::to_string(state_port) + ": " + e;
     can_.close();
@@ -48,7 +55,6 @@ bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint1
 void CanBridge::apply(FlightSetup& s) noexcept {
   s.sim = nullptr;
   s.state_input = &state_;
-  s.nmpc_state_input = nullptr;  // the UDP socket has one reader; the NMPC gets the forwarded sample
   s.actuator_output = &can_.output();
 }
 

@@ -55,6 +55,21 @@ class RuntimeStateInput final : public hal::StateInput {
   const TimeBase* tb_{nullptr};
 };
 
+/// The CAN HAL's "now" for a command without a clock read (each clock_gettime is a syscall
+/// under User-Mode Linux): the command's stamp is the runtime tick time (release − t0), so
+/// stamp + t0 is the tick's CLOCK_MONOTONIC release time. −1 (read the clock) before the
+/// runtime's time base exists or for an unstamped command. Real-time safe.
+class CommandMonotonicClock final : public drivers::can_hal::CommandClock {
+ public:
+  explicit CommandMonotonicClock(const TimeBase& tb) noexcept : tb_(tb) {}
+  std::int64_t now_ns(const hal::ActuatorCommand& cmd) const noexcept override;
+  void enable() noexcept { enabled_ = true; }
+
+ private:
+  const TimeBase& tb_;
+  bool enabled_{false};
+};
+
 class CanBridge {
  public:
   CanBridge() : state_(udp_) {}
@@ -68,6 +83,7 @@ class CanBridge {
   void bind(const FlightRuntime& rt) noexcept {
     tb_.rt = &rt;
     state_.bind(tb_);
+    cmd_clock_.enable();
   }
   void close();
 
@@ -84,6 +100,7 @@ class CanBridge {
   };
   MonotonicClock clock_;
   RuntimeTimeBase tb_;
+  CommandMonotonicClock cmd_clock_{tb_};
   drivers::can_hal::CanHal can_;
   drivers::udp_state::UdpStateInput udp_;
   RuntimeStateInput state_;

@@ -38,31 +38,24 @@ double CanActuatorOutput::speed_for_raw(int raw) const noexcept {
   return p_.speed_min_rad_s + x * (p_.speed_max_rad_s - p_.speed_min_rad_s);
 }
 
-CanActuatorOutput::SendResult CanActuatorOutput::send_transfer(const dc::DataType& t, std::uint8_t prio,
-                                                               dc::TransferIdCounter& tid,
-                                                               const std::uint8_t* payload, std::size_t n,
-                                                               std::int64_t stamp_ns) noexcept {
-  dc::CanFrame frames[dc::kMaxFramesPerTransfer];
-  const std::size_t k = dc::make_frames({&t, prio, p_.node_id, tid.next()}, payload, n, stamp_ns, frames,
-                                        dc::kMaxFramesPerTransfer);
-  for (std::size_t i = 0; i < k; ++i) {
-    const TxResult r = sink_.send(frames[i]);
-    if (r != TxResult::kSent) {  // drop the rest of this transfer
-      counters_.transfers_dropped.fetch_add(1, kRelaxed);
-      return r == TxResult::kQueueFull ? SendResult::kFull : SendResult::kDown;
-    }
-    counters_.frames_sent.fetch_add(1, kRelaxed);
-  }
+bool CanActuatorOutput::add_transfer(const dc::DataType& t, std::uint8_t prio, dc::TransferIdCounter& tid,
+                                     const std::uint8_t* payload, std::size_t n, std::int64_t stamp_ns) noexcept {
+  const std::size_t room = tick_.size() - tick_n_;
+  const std::size_t k = room < dc::kMaxFramesPerTransfer
+                            ? 0
+                            : dc::make_frames({&t, prio, p_.node_id, tid.next()}, payload, n, stamp_ns,
+                                              tick_.data() + tick_n_, dc::kMaxFramesPerTransfer);
   if (k == 0) {
     counters_.transfers_dropped.fetch_add(1, kRelaxed);
-    return SendResult::kDown;
+    return false;
   }
-  counters_.transfers_sent.fetch_add(1, kRelaxed);
-  return SendResult::kOk;
+  tick_n_ += k;
+  xfer_end_[n_xfers_++] = tick_n_;
+  return true;
 }
 
-void CanActuatorOutput::maybe_send_node_status(std::int64_t now_ns, bool healthy) noexcept {
-  if (now_ns < next_status_ns_) return;
+bool CanActuatorOutput::add_node_status(std::int64_t now_ns, bool healthy) noexcept {
+  if (now_ns < next_status_ns_) return false;
   next_status_ns_ = now_ns + static_cast<std::int64_t>(p_.node_status_period_s * 1e9);
   dc::NodeStatus s;
   s.uptime_sec = static_cast<std::uint32_t>((now_ns - start_ns_) / 1'000'000'000);
@@ -70,8 +63,7 @@ void CanActuatorOutput::maybe_send_node_status(std::int64_t now_ns, bool healthy
   s.mode = static_cast<std::uint8_t>(dc::NodeMode::kOperational);
   std::uint8_t buf[dc::kMaxPayloadBytes];
   const std::size_t n = dc::encode(s, buf, sizeof buf);
-  if (send_transfer(dc::kNodeStatus, p_.status_priority, tid_status_, buf, n, now_ns) == SendResult::kOk)
-    counters_.node_status_sent.fetch_add(1, kRelaxed);
+  return add_transfer(dc::kNodeStatus, p_.status_priority, tid_status_, buf, n, now_ns);
 }
 
 hal::OutputStatus CanActuatorOutput::write(const hal::ActuatorCommand& cmd) noexcept {
@@ -79,7 +71,8 @@ hal::OutputStatus CanActuatorOutput::write(const hal::ActuatorCommand& cmd) noex
   if (!params_ok_) return hal::OutputStatus::kNotReady;
   const int n_rotors = p_.n_rotors < kMaxRotors ? p_.n_rotors : kMaxRotors;
   const int n_servos = p_.n_servos < kMaxTiltUnits ? p_.n_servos : kMaxTiltUnits;
-  const std::int64_t now = clock_.now_ns();
+  std::int64_t now = cmd_clock_ != nullptr ? cmd_clock_->now_ns(cmd) : -1;
+  if (now < 0) now = clock_.now_ns();
   if (start_ns_ < 0) {
     start_ns_ = now;
     next_status_ns_ = now;
@@ -111,21 +104,37 @@ hal::OutputStatus CanActuatorOutput::write(const hal::ActuatorCommand& cmd) noex
     if (telemetry_ != nullptr) telemetry_->note_commanded_tilt(u, last_tilt_rad_[i]);
   }
 
+  // One batch: RawCommand, ArrayCommand, NodeStatus (when due). Health first: the
+  // heartbeat reports it.
+  const bool healthy = telemetry_ == nullptr || telemetry_->health(now).ok;
+  tick_n_ = 0;
+  n_xfers_ = 0;
   std::uint8_t buf[dc::kMaxPayloadBytes];
   std::size_t n = dc::encode(raw, buf, sizeof buf);
-  const SendResult a = send_transfer(dc::kEscRawCommand, p_.esc_priority, tid_esc_, buf, n, now);
+  bool built = add_transfer(dc::kEscRawCommand, p_.esc_priority, tid_esc_, buf, n, now);
   n = dc::encode(arr, buf, sizeof buf);
-  const SendResult b = send_transfer(dc::kActuatorArrayCommand, p_.servo_priority, tid_servo_, buf, n, now);
+  built = add_transfer(dc::kActuatorArrayCommand, p_.servo_priority, tid_servo_, buf, n, now) && built;
+  const std::size_t status_at = n_xfers_;
+  const bool status_due = add_node_status(now, healthy);
 
-  const bool healthy = telemetry_ == nullptr || telemetry_->health(now).ok;
-  maybe_send_node_status(now, healthy);
+  TxResult refusal = TxResult::kSent;
+  const std::size_t sent = tick_n_ == 0 ? 0 : sink_.send_batch(tick_.data(), tick_n_, &refusal);
+  counters_.frames_sent.fetch_add(sent, kRelaxed);
+  for (std::size_t x = 0; x < n_xfers_; ++x) {
+    if (xfer_end_[x] <= sent) {
+      counters_.transfers_sent.fetch_add(1, kRelaxed);
+      if (status_due && x == status_at) counters_.node_status_sent.fetch_add(1, kRelaxed);
+    } else {
+      counters_.transfers_dropped.fetch_add(1, kRelaxed);  // refused frame's transfer, and later ones
+    }
+  }
 
-  if (a == SendResult::kDown || b == SendResult::kDown) return hal::OutputStatus::kBusError;
+  if (!built || (refusal != TxResult::kSent && refusal != TxResult::kQueueFull)) return hal::OutputStatus::kBusError;
   if (!healthy) {
     counters_.health_faulty_writes.fetch_add(1, kRelaxed);
     if (p_.health_fault_fails_write) return hal::OutputStatus::kBusError;
   }
-  if (a == SendResult::kFull || b == SendResult::kFull) return hal::OutputStatus::kDropped;
+  if (refusal == TxResult::kQueueFull) return hal::OutputStatus::kDropped;
   return hal::OutputStatus::kOk;
 }
 

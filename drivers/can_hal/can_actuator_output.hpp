@@ -9,12 +9,19 @@
 // rounded; unit u -> actuator_id[u], position = servo_sign[u]·α_u + servo_offset_rad[u].
 // Disarmed: every ESC slot gets 0 and the servos hold their last position (re-sent).
 //
-// Drop policy (bounded transmit, never blocking): frames go to the FrameSink one by one; if a
-// frame is refused (queue full / link down), the REST OF THAT TRANSFER IS NOT SENT (a partial
-// transfer is useless; the receiver discards it by toggle/timeout) and the transfer counts as
-// dropped; the next tick's transfer supersedes it. The other transfer of the tick is still
-// attempted. A command with a non-finite value or the wrong sizes is rejected whole (nothing
-// sent, counted, kDropped): NaN never reaches the motors.
+// Batched transmit: the tick's frames (RawCommand, then ArrayCommand, then NodeStatus when due)
+// go to the FrameSink as ONE batch (SocketCanSink: one sendmmsg syscall for all of them).
+// Drop policy (bounded, never blocking; drop-newest): if a frame is refused (queue full / link
+// down), that frame and every later frame of the tick are not sent: the transfer it belongs to
+// (a partial transfer is useless; the receiver discards it by toggle/timeout) and every later
+// transfer of the tick count as dropped; the next tick's transfers supersede them. A command
+// with a non-finite value or the wrong sizes is rejected whole (nothing sent, counted,
+// kDropped): NaN never reaches the motors.
+//
+// Time: write() reads the injected clock once per call, unless set_command_clock() gave a
+// CommandClock, which maps the command's own stamp onto the clock's time base (omav_fc: the
+// runtime's tick time + t0 = CLOCK_MONOTONIC) without a clock read — under User-Mode Linux
+// every clock_gettime is a syscall.
 //
 // Return value: kOk; kDropped (a transfer dropped because the queue was full, or an invalid
 // command); kBusError (link down or other send error; also — when health_fault_fails_write —
@@ -44,6 +51,14 @@ struct CanOutputCounters {
   std::atomic<std::uint64_t> node_status_sent{0};
 };
 
+/// Maps a command's stamp_ns to the output clock's time base (absolute CLOCK_MONOTONIC for
+/// CanHal). Real-time safe. A negative result means "unknown": write() reads the clock.
+class CommandClock {
+ public:
+  virtual ~CommandClock() = default;
+  virtual std::int64_t now_ns(const hal::ActuatorCommand& cmd) const noexcept = 0;
+};
+
 class CanActuatorOutput final : public hal::ActuatorOutput {
  public:
   /// sink, clock and telemetry must outlive this object. telemetry may be null (no health).
@@ -57,13 +72,19 @@ class CanActuatorOutput final : public hal::ActuatorOutput {
   /// Inverse of raw_for_speed on (raw_min, raw_max]: for tools and tests. Pure.
   double speed_for_raw(int raw) const noexcept;
 
+  /// Before the 200 Hz thread starts; must outlive this object (nullptr: the clock).
+  void set_command_clock(const CommandClock* c) noexcept { cmd_clock_ = c; }
+
   const CanOutputCounters& counters() const noexcept { return counters_; }
 
+  /// Frames of one tick: three transfers (RawCommand, ArrayCommand, NodeStatus).
+  static constexpr std::size_t kMaxTickFrames = 3 * dronecan::kMaxFramesPerTransfer;
+
  private:
-  enum class SendResult { kOk, kFull, kDown };
-  SendResult send_transfer(const dronecan::DataType& t, std::uint8_t prio, dronecan::TransferIdCounter& tid,
-                           const std::uint8_t* payload, std::size_t n, std::int64_t stamp_ns) noexcept;
-  void maybe_send_node_status(std::int64_t now_ns, bool healthy) noexcept;
+  /// Append one transfer's frames to tick_; false (counted as dropped) if it made no frame.
+  bool add_transfer(const dronecan::DataType& t, std::uint8_t prio, dronecan::TransferIdCounter& tid,
+                    const std::uint8_t* payload, std::size_t n, std::int64_t stamp_ns) noexcept;
+  bool add_node_status(std::int64_t now_ns, bool healthy) noexcept;
 
   CanActuatorParams p_;
   bool params_ok_{false};
@@ -74,7 +95,13 @@ class CanActuatorOutput final : public hal::ActuatorOutput {
   std::array<double, kMaxTiltUnits> last_tilt_rad_{};
   std::int64_t start_ns_{-1};
   std::int64_t next_status_ns_{0};
+  const CommandClock* cmd_clock_{nullptr};
   CanOutputCounters counters_;
+  // The tick being assembled (200 Hz thread only).
+  std::array<dronecan::CanFrame, kMaxTickFrames> tick_{};
+  std::size_t tick_n_{0};
+  std::array<std::size_t, 3> xfer_end_{};  // frame index one past each transfer's last frame
+  std::size_t n_xfers_{0};
 };
 
 }  // namespace omav::drivers::can_hal

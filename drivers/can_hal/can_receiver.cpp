@@ -41,18 +41,24 @@ CanReceiver::Snapshot CanReceiver::snapshot() const noexcept {
 void CanReceiver::loop() noexcept {
   std::int64_t next_service = 0;
   while (run_.load(std::memory_order_relaxed)) {
+    std::int64_t now = -1;
     if (can_.wait_readable(10)) {
-      dc::CanFrame f;
-      while (can_.try_receive(f)) {
-        // Transfer timeouts run on the monotonic clock read now (robust to any error in the
-        // kernel-stamp conversion); telemetry freshness uses the same clock as health().
+      // Batched: one recvmmsg per batch and one clock read per batch (each is a host round
+      // trip under User-Mode Linux). Transfer timeouts run on the monotonic clock read now
+      // (robust to any error in the kernel-stamp conversion); telemetry freshness uses the
+      // same clock as health().
+      dc::CanFrame frames[socketcan::SocketCan::kMaxBatch];
+      std::size_t n;
+      while ((n = can_.try_receive_batch(frames, socketcan::SocketCan::kMaxBatch)) > 0) {
         timespec tn{};
         clock_gettime(CLOCK_MONOTONIC, &tn);
-        const std::int64_t now_ns = static_cast<std::int64_t>(tn.tv_sec) * 1'000'000'000 + tn.tv_nsec;
-        dc::RxTransfer t;
-        if (rx_.accept(f, now_ns, t)) {
-          transfers_.fetch_add(1, std::memory_order_relaxed);
-          (void)telemetry_.on_transfer(t, now_ns);
+        now = static_cast<std::int64_t>(tn.tv_sec) * 1'000'000'000 + tn.tv_nsec;
+        for (std::size_t i = 0; i < n; ++i) {
+          dc::RxTransfer t;
+          if (rx_.accept(frames[i], now, t)) {
+            transfers_.fetch_add(1, std::memory_order_relaxed);
+            (void)telemetry_.on_transfer(t, now);
+          }
         }
         const dc::RxCounters& c = rx_.counters();
         constexpr auto r = std::memory_order_relaxed;
@@ -63,11 +69,14 @@ void CanReceiver::loop() noexcept {
         missed_.store(c.missed_start, r);
         gaps_.store(c.tid_gaps, r);
         timeouts_.store(c.timeouts, r);
+        if (n < socketcan::SocketCan::kMaxBatch) break;  // drained: back to poll
       }
     }
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    const std::int64_t now = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    if (now < 0) {
+      timespec ts{};
+      clock_gettime(CLOCK_MONOTONIC, &ts);
+      now = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    }
     if (now >= next_service) {  // link check at 10 Hz
       can_.service();
       next_service = now + 100'000'000;

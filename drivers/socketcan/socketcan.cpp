@@ -33,6 +33,7 @@ bool SocketCan::open(const SocketCanConfig& cfg, std::string* error) {
   const int fd = open_socket(error);
   if (fd < 0) return false;
   fd_.store(fd);
+  if (ctl_fd_ < 0) ctl_fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);  // unbound: ioctls only
   link_up_.store(iface_up(nullptr));
   return true;
 }
@@ -90,6 +91,8 @@ int SocketCan::open_socket(std::string* error) noexcept {
 void SocketCan::close() noexcept {
   const int fd = fd_.exchange(-1);
   if (fd >= 0) ::close(fd);
+  if (ctl_fd_ >= 0) ::close(ctl_fd_);
+  ctl_fd_ = -1;
   link_up_.store(false);
 }
 
@@ -97,32 +100,89 @@ void SocketCan::mark_down() noexcept {
   if (link_up_.exchange(false)) counters_.link_down_events.fetch_add(1, std::memory_order_relaxed);
 }
 
+TxResult SocketCan::classify_send_error(int err) noexcept {
+  if (err == EAGAIN || err == EWOULDBLOCK || err == ENOBUFS) return TxResult::kQueueFull;
+  if (err == ENETDOWN || err == ENODEV || err == ENXIO) {
+    mark_down();
+    return TxResult::kLinkDown;
+  }
+  return TxResult::kError;
+}
+
+namespace {
+void count_refused(SocketCanCounters& c, TxResult r, std::uint64_t n) noexcept {
+  if (n == 0) return;
+  switch (r) {
+    case TxResult::kQueueFull: c.tx_dropped_full.fetch_add(n, std::memory_order_relaxed); break;
+    case TxResult::kLinkDown: c.tx_dropped_down.fetch_add(n, std::memory_order_relaxed); break;
+    default: c.tx_errors.fetch_add(n, std::memory_order_relaxed); break;
+  }
+}
+
+void to_kernel(const dronecan::CanFrame& f, can_frame& cf) noexcept {
+  cf = can_frame{};
+  cf.can_id = (f.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
+  cf.can_dlc = f.dlc > 8 ? 8 : f.dlc;
+  std::memcpy(cf.data, f.data.data(), cf.can_dlc);
+}
+}  // namespace
+
 TxResult SocketCan::try_send(const dronecan::CanFrame& f) noexcept {
   const int fd = fd_.load(std::memory_order_relaxed);
   if (fd < 0 || !link_up_.load(std::memory_order_relaxed)) {
     counters_.tx_dropped_down.fetch_add(1, std::memory_order_relaxed);
     return TxResult::kLinkDown;
   }
-  can_frame cf{};
-  cf.can_id = (f.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
-  cf.can_dlc = f.dlc > 8 ? 8 : f.dlc;
-  std::memcpy(cf.data, f.data.data(), cf.can_dlc);
+  can_frame cf;
+  to_kernel(f, cf);
   const ssize_t r = ::send(fd, &cf, sizeof cf, MSG_DONTWAIT);
   if (r == static_cast<ssize_t>(sizeof cf)) {
     counters_.tx_frames.fetch_add(1, std::memory_order_relaxed);
     return TxResult::kSent;
   }
-  if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
-    counters_.tx_dropped_full.fetch_add(1, std::memory_order_relaxed);
-    return TxResult::kQueueFull;
+  const TxResult res = r < 0 ? classify_send_error(errno) : TxResult::kError;
+  count_refused(counters_, res, 1);
+  return res;
+}
+
+std::size_t SocketCan::try_send_batch(const dronecan::CanFrame* frames, std::size_t n,
+                                      TxResult* first_refusal) noexcept {
+  if (first_refusal != nullptr) *first_refusal = TxResult::kSent;
+  if (n == 0) return 0;
+  const int fd = fd_.load(std::memory_order_relaxed);
+  if (fd < 0 || !link_up_.load(std::memory_order_relaxed)) {
+    count_refused(counters_, TxResult::kLinkDown, n);
+    if (first_refusal != nullptr) *first_refusal = TxResult::kLinkDown;
+    return 0;
   }
-  if (r < 0 && (errno == ENETDOWN || errno == ENODEV || errno == ENXIO)) {
-    mark_down();
-    counters_.tx_dropped_down.fetch_add(1, std::memory_order_relaxed);
-    return TxResult::kLinkDown;
+  can_frame cf[kMaxBatch];
+  iovec iov[kMaxBatch];
+  mmsghdr msgs[kMaxBatch];
+  std::size_t sent = 0;
+  // A partial sendmmsg (the kernel refused frame k after queuing k−1 of them) loses the
+  // error code; the next call starts at the refused frame and reports it (or sends it, if the
+  // queue drained meanwhile). At most n + 1 calls in the worst case, one per chunk normally.
+  while (sent < n) {
+    const std::size_t chunk = (n - sent) < kMaxBatch ? (n - sent) : kMaxBatch;
+    for (std::size_t i = 0; i < chunk; ++i) {
+      to_kernel(frames[sent + i], cf[i]);
+      iov[i] = iovec{&cf[i], sizeof(can_frame)};
+      msgs[i] = mmsghdr{};
+      msgs[i].msg_hdr.msg_iov = &iov[i];
+      msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+    const int r = ::sendmmsg(fd, msgs, static_cast<unsigned>(chunk), MSG_DONTWAIT);
+    if (r > 0) {
+      sent += static_cast<std::size_t>(r);
+      counters_.tx_frames.fetch_add(static_cast<std::uint64_t>(r), std::memory_order_relaxed);
+      continue;
+    }
+    const TxResult res = r < 0 ? classify_send_error(errno) : TxResult::kError;
+    count_refused(counters_, res, n - sent);  // drop-newest: this frame and every later one
+    if (first_refusal != nullptr) *first_refusal = res;
+    return sent;
   }
-  counters_.tx_errors.fetch_add(1, std::memory_order_relaxed);
-  return TxResult::kError;
+  return sent;
 }
 
 void SocketCan::count_error_frame(const dronecan::CanFrame& f, std::uint32_t raw_id) noexcept {
@@ -132,13 +192,86 @@ void SocketCan::count_error_frame(const dronecan::CanFrame& f, std::uint32_t raw
   (void)f;
 }
 
+void SocketCan::refresh_offset(std::int64_t mono) noexcept {
+  // Narrowest of three brackets (the first measurement must be usable even if preempted);
+  // a later sample whose bracket is wider than 50 µs and than 1.5x the first one (preempted;
+  // under UML one clock read alone takes ~90 µs) is not used, and retried 100 ms later.
+  std::int64_t best_width = INT64_MAX, best_offset = 0, at = mono;
+  for (int i = 0; i < (offset_at_ns_ == 0 ? 3 : 1); ++i) {
+    const std::int64_t r1 = clock_ns(CLOCK_REALTIME);
+    const std::int64_t m = clock_ns(CLOCK_MONOTONIC);
+    const std::int64_t r2 = clock_ns(CLOCK_REALTIME);
+    if (r2 - r1 < best_width) {
+      best_width = r2 - r1;
+      best_offset = (r1 + (r2 - r1) / 2) - m;
+      at = m;
+    }
+  }
+  if (offset_at_ns_ == 0) first_width_ns_ = best_width;
+  if (offset_at_ns_ == 0 || best_width < 50'000 || 2 * best_width < 3 * first_width_ns_) {
+    rt_minus_mono_ns_ = best_offset;
+    offset_at_ns_ = at;
+  } else {
+    offset_at_ns_ = mono;  // try again in 100 ms
+  }
+}
+
+bool SocketCan::accept_frame(const can_frame& cf, const msghdr& msg, std::int64_t& mono_now,
+                             dronecan::CanFrame& out) noexcept {
+  std::int64_t stamp_rt = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(const_cast<msghdr*>(&msg), c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts;
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      stamp_rt = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+      std::uint32_t ovfl;
+      std::memcpy(&ovfl, CMSG_DATA(c), sizeof ovfl);
+      if (ovfl != last_ovfl_) counters_.rx_kernel_drops.fetch_add(ovfl - last_ovfl_, std::memory_order_relaxed);
+      last_ovfl_ = ovfl;
+    }
+  }
+  if (!link_up_.load(std::memory_order_relaxed)) link_up_.store(true);  // traffic: it's up
+  dronecan::CanFrame f;
+  f.dlc = cf.can_dlc > 8 ? 8 : cf.can_dlc;
+  std::memcpy(f.data.data(), cf.data, f.dlc);
+  if ((cf.can_id & CAN_ERR_FLAG) != 0) {
+    count_error_frame(f, cf.can_id);
+    return false;
+  }
+  if ((cf.can_id & CAN_EFF_FLAG) == 0 || (cf.can_id & CAN_RTR_FLAG) != 0) {
+    counters_.rx_non_extended.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  f.id = cf.can_id & CAN_EFF_MASK;
+  // Kernel time is CLOCK_REALTIME; shift it onto CLOCK_MONOTONIC (hal::Clock base) with an
+  // offset measured between two REALTIME reads and refreshed every 100 ms of frame time. The
+  // monotonic clock is read only for that refresh or a frame without a kernel stamp
+  // (mono_now < 0: not read yet; read at most once per batch), so a stamped frame costs no
+  // clock syscall.
+  if (stamp_rt != 0) {
+    const std::int64_t approx_mono = stamp_rt - rt_minus_mono_ns_;
+    if (offset_at_ns_ == 0 || approx_mono - offset_at_ns_ > 100'000'000) {
+      if (mono_now < 0) mono_now = clock_ns(CLOCK_MONOTONIC);
+      refresh_offset(mono_now);
+    }
+    f.stamp_ns = stamp_rt - rt_minus_mono_ns_;
+  } else {
+    if (mono_now < 0) mono_now = clock_ns(CLOCK_MONOTONIC);
+    f.stamp_ns = mono_now;
+  }
+  counters_.rx_frames.fetch_add(1, std::memory_order_relaxed);
+  out = f;
+  return true;
+}
+
 bool SocketCan::try_receive(dronecan::CanFrame& out) noexcept {
   const int fd = fd_.load(std::memory_order_relaxed);
   if (fd < 0) return false;
   for (;;) {
     can_frame cf{};
     iovec iov{&cf, sizeof cf};
-    alignas(cmsghdr) char ctrl[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
+    alignas(cmsghdr) char ctrl[kCtrlBytes];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
@@ -155,59 +288,50 @@ bool SocketCan::try_receive(dronecan::CanFrame& out) noexcept {
       counters_.rx_errors.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
-    std::int64_t stamp_rt = 0;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts;
-        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-        stamp_rt = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
-        std::uint32_t ovfl;
-        std::memcpy(&ovfl, CMSG_DATA(c), sizeof ovfl);
-        if (ovfl != last_ovfl_) counters_.rx_kernel_drops.fetch_add(ovfl - last_ovfl_, std::memory_order_relaxed);
-        last_ovfl_ = ovfl;
-      }
-    }
-    if (!link_up_.load(std::memory_order_relaxed)) link_up_.store(true);  // traffic: it's up
-    dronecan::CanFrame f;
-    f.dlc = cf.can_dlc > 8 ? 8 : cf.can_dlc;
-    std::memcpy(f.data.data(), cf.data, f.dlc);
-    if ((cf.can_id & CAN_ERR_FLAG) != 0) {
-      count_error_frame(f, cf.can_id);
-      continue;
-    }
-    if ((cf.can_id & CAN_EFF_FLAG) == 0 || (cf.can_id & CAN_RTR_FLAG) != 0) {
-      counters_.rx_non_extended.fetch_add(1, std::memory_order_relaxed);
-      continue;
-    }
-    f.id = cf.can_id & CAN_EFF_MASK;
-    // Kernel time is CLOCK_REALTIME; shift it onto CLOCK_MONOTONIC (hal::Clock base) with an
-    // offset measured between two REALTIME reads and refreshed every 100 ms (cheap per frame;
-    // a sample whose bracket is wider than 50 µs, i.e. preempted, is not used).
-    const std::int64_t mono = clock_ns(CLOCK_MONOTONIC);
-    if (offset_at_ns_ == 0 || mono - offset_at_ns_ > 100'000'000) {
-      // Narrowest of three brackets (the first measurement must be usable even if preempted).
-      std::int64_t best_width = INT64_MAX, best_offset = 0, at = mono;
-      for (int i = 0; i < (offset_at_ns_ == 0 ? 3 : 1); ++i) {
-        const std::int64_t r1 = clock_ns(CLOCK_REALTIME);
-        const std::int64_t m = clock_ns(CLOCK_MONOTONIC);
-        const std::int64_t r2 = clock_ns(CLOCK_REALTIME);
-        if (r2 - r1 < best_width) {
-          best_width = r2 - r1;
-          best_offset = (r1 + (r2 - r1) / 2) - m;
-          at = m;
-        }
-      }
-      if (offset_at_ns_ == 0 || best_width < 50'000) {
-        rt_minus_mono_ns_ = best_offset;
-        offset_at_ns_ = at;
-      }
-    }
-    f.stamp_ns = stamp_rt != 0 ? stamp_rt - rt_minus_mono_ns_ : mono;
-    counters_.rx_frames.fetch_add(1, std::memory_order_relaxed);
-    out = f;
-    return true;
+    std::int64_t mono = -1;
+    if (accept_frame(cf, msg, mono, out)) return true;
   }
+}
+
+std::size_t SocketCan::try_receive_batch(dronecan::CanFrame* out, std::size_t max) noexcept {
+  const int fd = fd_.load(std::memory_order_relaxed);
+  if (fd < 0 || max == 0) return 0;
+  if (max > kMaxBatch) max = kMaxBatch;
+  std::size_t got = 0;
+  // Bounded: a full batch of nothing but error / non-extended frames is followed by at most
+  // three more calls (a flood of them cannot keep this thread here).
+  for (int round = 0; round < 4 && got == 0; ++round) {
+    for (std::size_t i = 0; i < max; ++i) {
+      RxSlot& s = rx_slots_[i];
+      s.iov = iovec{&s.cf, sizeof(can_frame)};
+      mmsghdr& m = rx_msgs_[i];
+      m = mmsghdr{};
+      m.msg_hdr.msg_iov = &s.iov;
+      m.msg_hdr.msg_iovlen = 1;
+      m.msg_hdr.msg_control = s.ctrl;
+      m.msg_hdr.msg_controllen = sizeof s.ctrl;
+    }
+    const int r = ::recvmmsg(fd, rx_msgs_.data(), static_cast<unsigned>(max), MSG_DONTWAIT, nullptr);
+    if (r <= 0) {
+      if (r < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
+        if (errno == ENETDOWN || errno == ENODEV || errno == ENXIO) mark_down();
+        else counters_.rx_errors.fetch_add(1, std::memory_order_relaxed);
+      }
+      return got;
+    }
+    std::int64_t mono = -1;
+    for (int i = 0; i < r; ++i) {
+      const mmsghdr& m = rx_msgs_[static_cast<std::size_t>(i)];
+      if (m.msg_len != sizeof(can_frame)) {
+        counters_.rx_errors.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      const RxSlot& s = rx_slots_[static_cast<std::size_t>(i)];
+      if (accept_frame(s.cf, m.msg_hdr, mono, out[got])) ++got;
+    }
+    if (static_cast<std::size_t>(r) < max) break;  // the queue is drained
+  }
+  return got;
 }
 
 bool SocketCan::wait_readable(int timeout_ms) noexcept {
@@ -226,7 +350,8 @@ bool SocketCan::wait_readable(int timeout_ms) noexcept {
 }
 
 bool SocketCan::iface_up(int* ifindex) const noexcept {
-  const int s = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  // The long-lived unbound control socket: two ioctls per check (a temporary one if missing).
+  const int s = ctl_fd_ >= 0 ? ctl_fd_ : ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (s < 0) return false;
   ifreq ifr{};
   std::strncpy(ifr.ifr_name, cfg_.iface.c_str(), IFNAMSIZ - 1);
@@ -235,7 +360,7 @@ bool SocketCan::iface_up(int* ifindex) const noexcept {
     if (ifindex != nullptr) *ifindex = ifr.ifr_ifindex;
     if (::ioctl(s, SIOCGIFFLAGS, &ifr) == 0) up = (ifr.ifr_flags & IFF_UP) != 0;
   }
-  ::close(s);
+  if (s != ctl_fd_) ::close(s);
   return up;
 }
 

@@ -12,10 +12,18 @@
 //  - Interface down/up: ENETDOWN/ENODEV from send/recv, or the link flags polled by
 //    service(), mark the link down; service() reopens the socket (new ifindex if the
 //    interface was recreated) once the link is up again, and counts both events.
+//  - Batched I/O (each syscall is a host round trip under User-Mode Linux, ~90-500 µs):
+//    try_send_batch() hands a tick's frames to the kernel with sendmmsg (one call for up to
+//    kMaxBatch frames), try_receive_batch() takes up to kMaxBatch frames with recvmmsg (the
+//    timestamp and overflow control messages per frame), the clock read once per batch.
 // open()/close()/service() make syscalls and may allocate (not for the 200 Hz thread;
-// service() is cheap and non-blocking but belongs to the receive thread). try_send() and
-// try_receive() are real-time safe: noexcept, non-blocking, no heap.
+// service() is cheap and non-blocking but belongs to the receive thread). try_send(),
+// try_send_batch(), try_receive() and try_receive_batch() are real-time safe: noexcept,
+// non-blocking, no heap (fixed arrays). The receive calls are for one thread only.
 #include <array>
+#include <linux/can.h>
+#include <sys/socket.h>
+
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -64,10 +72,25 @@ class SocketCan {
   bool open(const SocketCanConfig& cfg, std::string* error);
   void close() noexcept;
 
+  static constexpr std::size_t kMaxBatch = 64;  // frames per sendmmsg / recvmmsg call
+
   /// Queue one frame. Real-time safe: noexcept, never blocks, no heap.
   TxResult try_send(const dronecan::CanFrame& f) noexcept;
+  /// Queue frames[0, n) in order with as few sendmmsg calls as possible (one for n ≤
+  /// kMaxBatch). Same drop-newest policy as try_send(): at the first frame the kernel refuses
+  /// (queue full, link down, other error) the batch stops; that frame AND every later one are
+  /// dropped and each is counted by the refusal's class (tx_dropped_full / tx_dropped_down /
+  /// tx_errors), so every frame offered lands in exactly one counter. Returns the number of
+  /// frames queued (a prefix of the batch); *first_refusal (optional) gets kSent when all went
+  /// out, else the result of the first refused frame. Real-time safe: noexcept, no heap.
+  std::size_t try_send_batch(const dronecan::CanFrame* frames, std::size_t n, TxResult* first_refusal) noexcept;
   /// Take one received data frame (error frames are counted and skipped). Real-time safe.
   bool try_receive(dronecan::CanFrame& out) noexcept;
+  /// Take up to max (≤ kMaxBatch) received data frames with one recvmmsg call (a few more only
+  /// when a whole batch held nothing but error / non-extended frames, which are counted and
+  /// skipped). Kernel timestamps on CLOCK_MONOTONIC, kernel drops counted as in try_receive().
+  /// Returns the number of frames written to out; 0 when nothing is queued. Real-time safe.
+  std::size_t try_receive_batch(dronecan::CanFrame* out, std::size_t max) noexcept;
   /// Wait up to timeout_ms for something to read (poll). For the receive thread only.
   bool wait_readable(int timeout_ms) noexcept;
   /// Detect link down/up and reopen when needed. Receive thread; non-blocking.
@@ -83,6 +106,10 @@ class SocketCan {
   bool iface_up(int* ifindex) const noexcept;
   void mark_down() noexcept;
   void count_error_frame(const dronecan::CanFrame& f, std::uint32_t raw_id) noexcept;
+  TxResult classify_send_error(int err) noexcept;
+  /// One received can_frame + its control messages → out (false: counted and skipped).
+  bool accept_frame(const can_frame& cf, const msghdr& msg, std::int64_t& mono_now_ns, dronecan::CanFrame& out) noexcept;
+  void refresh_offset(std::int64_t mono_now_ns) noexcept;
 
   SocketCanConfig cfg_;
   std::atomic<int> fd_{-1};
@@ -92,6 +119,17 @@ class SocketCan {
   std::uint32_t last_ovfl_{0};
   std::int64_t rt_minus_mono_ns_{0};  // CLOCK_REALTIME − CLOCK_MONOTONIC (receive thread only)
   std::int64_t offset_at_ns_{0};
+  std::int64_t first_width_ns_{0};
+  int ctl_fd_{-1};  // for the link-flag ioctls of service()
+  // recvmmsg buffers (receive thread only).
+  static constexpr std::size_t kCtrlBytes = CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
+  struct RxSlot {
+    can_frame cf;
+    iovec iov;
+    alignas(cmsghdr) char ctrl[kCtrlBytes];
+  };
+  std::array<RxSlot, kMaxBatch> rx_slots_{};
+  std::array<mmsghdr, kMaxBatch> rx_msgs_{};
 };
 
 }  // namespace omav::drivers::socketcan

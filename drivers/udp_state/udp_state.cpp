@@ -47,22 +47,37 @@ void UdpStateInput::close() noexcept {
 
 bool UdpStateInput::read_latest(hal::StateMeasurement& out) noexcept {
   if (fd_ >= 0) {
-    std::uint8_t buf[kStatePacketBytes + 1];
-    for (;;) {
-      const ssize_t n = ::recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
-      if (n < 0) break;  // EAGAIN: drained
-      hal::StateMeasurement m;
-      if (!decode_state(buf, static_cast<std::size_t>(n), m)) {
-        malformed_.fetch_add(1, std::memory_order_relaxed);
-        continue;
+    // Drain with recvmmsg, kBatch datagrams per call: one syscall per tick normally (each is a
+    // host round trip under User-Mode Linux); another call only after a full batch.
+    for (int round = 0; round < 64; ++round) {
+      mmsghdr msgs[kBatch];
+      iovec iov[kBatch];
+      for (std::size_t i = 0; i < kBatch; ++i) {
+        iov[i] = iovec{rx_buf_[i].data(), rx_buf_[i].size()};
+        msgs[i] = mmsghdr{};
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
       }
-      received_.fetch_add(1, std::memory_order_relaxed);
-      if (have_ && static_cast<std::int32_t>(m.seq - latest_.seq) <= 0) {
-        stale_.fetch_add(1, std::memory_order_relaxed);
-        continue;
+      const int r = ::recvmmsg(fd_, msgs, static_cast<unsigned>(kBatch), MSG_DONTWAIT, nullptr);
+      if (r <= 0) break;  // EAGAIN: drained
+      for (int i = 0; i < r; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        hal::StateMeasurement m;
+        // A datagram longer than a packet is truncated into the buffer (MSG_TRUNC): malformed.
+        if ((msgs[k].msg_hdr.msg_flags & MSG_TRUNC) != 0 ||
+            !decode_state(rx_buf_[k].data(), static_cast<std::size_t>(msgs[k].msg_len), m)) {
+          malformed_.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        received_.fetch_add(1, std::memory_order_relaxed);
+        if (have_ && static_cast<std::int32_t>(m.seq - latest_.seq) <= 0) {
+          stale_.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        latest_ = m;
+        have_ = true;
       }
-      latest_ = m;
-      have_ = true;
+      if (static_cast<std::size_t>(r) < kBatch) break;
     }
   }
   if (!have_) return false;

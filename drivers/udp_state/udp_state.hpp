@@ -2,12 +2,15 @@
 // hal::StateInput over a loopback UDP socket (packet format: state_packet.hpp), and the
 // matching sender. open()/close() configure (syscalls); read_latest() and send() are
 // real-time safe: noexcept, non-blocking (MSG_DONTWAIT), no heap. read_latest() drains every
-// queued datagram and keeps the newest well-formed one (by seq); malformed datagrams and
-// samples older than the newest are counted and dropped.
+// queued datagram (recvmmsg, 8 per call into fixed buffers: one syscall per call normally) and
+// keeps the newest well-formed one (by seq); malformed datagrams and samples older than the
+// newest are counted and dropped.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <string>
 
+#include "drivers/udp_state/state_packet.hpp"
 #include "hal/state_input.hpp"
 
 namespace omav::drivers::udp_state {
@@ -25,8 +28,10 @@ class UdpStateInput final : public hal::StateInput {
   std::uint64_t out_of_order() const noexcept { return stale_.load(std::memory_order_relaxed); }
 
  private:
+  static constexpr std::size_t kBatch = 8;  // datagrams per recvmmsg
   int fd_{-1};
   std::uint16_t port_{0};
+  std::array<std::array<std::uint8_t, kStatePacketBytes + 1>, kBatch> rx_buf_{};
   bool have_{false};
   hal::StateMeasurement latest_;
   std::atomic<std::uint64_t> received_{0}, malformed_{0}, stale_{0};

@@ -55,20 +55,31 @@ std::int64_t mono_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+// Telemetry of one wake-up is collected and goes out in one sendmmsg (SocketCan::
+// try_send_batch): ~40 frames for 12 esc.Status + 6 actuator.Status in one syscall instead of
+// 40. A transfer that does not fit the batch, or whose frames the kernel refuses, is dropped
+// whole or from the refused frame on (counted: drop-newest as in the driver).
 struct Publisher {
   omav::drivers::socketcan::SocketCan& can;
-  std::uint64_t frames{0}, dropped{0};
+  std::uint64_t frames{0}, dropped{0}, transfers{0}, batches{0};
   std::array<dc::TransferIdCounter, 128> tid{};
-  void publish(const dc::DataType& t, std::uint8_t node, const std::uint8_t* p, std::size_t n) {
-    dc::CanFrame f[dc::kMaxFramesPerTransfer];
-    const std::size_t k = dc::make_frames({&t, 16, node, tid[node].next()}, p, n, 0, f, dc::kMaxFramesPerTransfer);
-    for (std::size_t i = 0; i < k; ++i) {
-      if (can.try_send(f[i]) != omav::drivers::socketcan::TxResult::kSent) {
-        ++dropped;
-        return;
-      }
-      ++frames;
-    }
+  std::array<dc::CanFrame, omav::drivers::socketcan::SocketCan::kMaxBatch> batch{};
+  std::size_t n{0};
+  void publish(const dc::DataType& t, std::uint8_t node, const std::uint8_t* p, std::size_t len) {
+    if (batch.size() - n < dc::kMaxFramesPerTransfer) flush();
+    const std::size_t k = dc::make_frames({&t, 16, node, tid[node % tid.size()].next()}, p, len, 0, batch.data() + n,
+                                          dc::kMaxFramesPerTransfer);
+    n += k;
+    ++transfers;
+  }
+  void flush() {
+    if (n == 0) return;
+    omav::drivers::socketcan::TxResult why;
+    const std::size_t sent = can.try_send_batch(batch.data(), n, &why);
+    frames += sent;
+    dropped += n - sent;
+    ++batches;
+    n = 0;
   }
 };
 
@@ -153,6 +164,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_stop_signal);
   dc::Reassembler rx;
   Publisher pub{can};
+  std::array<dc::CanFrame, omav::drivers::socketcan::SocketCan::kMaxBatch> rx_frames{};
+  std::uint64_t rx_batches = 0;
   omav::hal::ActuatorCommand cmd;
   cmd.n_rotors = p.n_rotors;
   cmd.n_units = p.n_servos;
@@ -176,9 +189,18 @@ int main(int argc, char** argv) {
     const double t = static_cast<double>(k) / pp.physics_rate_hz;
     if (duration > 0 && t >= duration) break;
     if (g_stop != 0) break;
-    // 1. Commands.
-    dc::CanFrame f;
-    while (can.try_receive(f)) {
+    // 1. Commands: one recvmmsg per batch of frames.
+    std::size_t n_rx = 0;
+    std::size_t i_rx = 0;
+    for (;;) {
+      if (i_rx == n_rx) {
+        if (n_rx != 0 && n_rx < rx_frames.size()) break;  // the last batch drained the queue
+        n_rx = can.try_receive_batch(rx_frames.data(), rx_frames.size());
+        i_rx = 0;
+        ++rx_batches;
+        if (n_rx == 0) break;
+      }
+      const dc::CanFrame& f = rx_frames[i_rx++];
       dc::RxTransfer tr;
       if (!rx.accept(f, f.stamp_ns, tr)) continue;
       if (tr.source_node != p.node_id) {
@@ -260,17 +282,19 @@ int main(int argc, char** argv) {
       }
     }
     }
-    // 3. State to omav_fc.
+    pub.flush();  // this wake-up's telemetry: one sendmmsg
+    // 3. State to omav_fc. Its stamp is also "now" for the sleep below (one clock read per
+    // wake-up: under User-Mode Linux every clock_gettime is a syscall).
+    const std::int64_t now = mono_ns();
     {
       omav::hal::StateMeasurement m = plant.measure();
-      m.stamp_ns = mono_ns();
+      m.stamp_ns = now;
       m.seq = ++seq;
       if (state_out.send(m)) ++states;
     }
     if (seq % 200 == 0) can.service();
     // 4. Real time.
     next += step_ns * state_every;
-    const std::int64_t now = mono_ns();
     if (next > now) {
       timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
@@ -282,7 +306,7 @@ int main(int argc, char** argv) {
   const auto& x = plant.state();
   std::printf("emulator: wall_s=%.2f plant_s=%.2f ", static_cast<double>(mono_ns() - t0) * 1e-9, plant.time_s());
   std::printf("emulator: kernel_drops=%llu rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
-              "telemetry_frames=%llu telemetry_dropped=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
+              "telemetry_frames=%llu telemetry_dropped=%llu telemetry_transfers=%llu telemetry_batches=%llu rx_batches=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
               "final_p_W=%.3f,%.3f,%.3f\n",
               static_cast<unsigned long long>(can.counters().rx_kernel_drops.load()),
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(can.counters().rx_frames.load()),
@@ -290,7 +314,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(raw_rx), static_cast<unsigned long long>(arr_rx),
               static_cast<unsigned long long>(bad_payload), static_cast<unsigned long long>(foreign),
               static_cast<unsigned long long>(states), static_cast<unsigned long long>(pub.frames),
-              static_cast<unsigned long long>(pub.dropped), static_cast<unsigned long long>(c.crc_errors),
+              static_cast<unsigned long long>(pub.dropped), static_cast<unsigned long long>(pub.transfers),
+              static_cast<unsigned long long>(pub.batches), static_cast<unsigned long long>(rx_batches),
+              static_cast<unsigned long long>(c.crc_errors),
               static_cast<unsigned long long>(c.toggle_errors), static_cast<unsigned long long>(c.malformed),
               x.p_W_m.x(), x.p_W_m.y(), x.p_W_m.z());
   return 0;

@@ -212,6 +212,114 @@ TEST(CanActuatorOutput, FullQueueDropsTheRestOfThatTransferOnly) {
   EXPECT_EQ(d.arr.size(), 1u);
 }
 
+// A sink that records each send_batch() call (what SocketCanSink turns into one sendmmsg)
+// and may refuse from a given frame index of the batch on.
+struct BatchSink : ch::FrameSink {
+  std::vector<std::size_t> batch_sizes;
+  std::vector<dc::CanFrame> frames;
+  int single_sends{0};
+  long refuse_from{-1};  // index within a batch of the first refused frame (-1: none)
+  ch::TxResult refusal{ch::TxResult::kQueueFull};
+  BatchSink() {
+    batch_sizes.reserve(1000);
+    frames.reserve(10000);
+  }
+  ch::TxResult send(const dc::CanFrame& f) noexcept override {
+    ++single_sends;
+    frames.push_back(f);
+    return ch::TxResult::kSent;
+  }
+  std::size_t send_batch(const dc::CanFrame* f, std::size_t n, ch::TxResult* why) noexcept override {
+    batch_sizes.push_back(n);
+    std::size_t k = n;
+    if (refuse_from >= 0 && static_cast<std::size_t>(refuse_from) < n) k = static_cast<std::size_t>(refuse_from);
+    for (std::size_t i = 0; i < k; ++i) frames.push_back(f[i]);
+    *why = k == n ? ch::TxResult::kSent : refusal;
+    return k;
+  }
+};
+
+struct CountingClock : omav::hal::Clock {
+  mutable int reads{0};
+  std::int64_t t{1'000'000'000};
+  std::int64_t now_ns() const noexcept override {
+    ++reads;
+    return t;
+  }
+};
+
+struct StampPlusOffset : ch::CommandClock {
+  std::int64_t offset{0};
+  std::int64_t now_ns(const omav::hal::ActuatorCommand& c) const noexcept override {
+    return c.stamp_ns > 0 ? c.stamp_ns + offset : -1;
+  }
+};
+
+TEST(CanActuatorOutput, EachTickIsOneBatchOfRawArrayAndDueHeartbeatFrames) {
+  FakeClock clk;
+  BatchSink sink;
+  ch::CanActuatorOutput out(params(), sink, clk, nullptr);
+  ASSERT_EQ(out.write(command(300)), OutputStatus::kOk);  // t = 0: heartbeat due
+  clk.t += 5'000'000;
+  ASSERT_EQ(out.write(command(300)), OutputStatus::kOk);
+  EXPECT_EQ(sink.single_sends, 0);
+  // RawCommand (12 slots) 4 frames + ArrayCommand (6 servos) 4 frames + NodeStatus 1 frame.
+  ASSERT_EQ(sink.batch_sizes.size(), 2u);
+  EXPECT_EQ(sink.batch_sizes[0], 9u);
+  EXPECT_EQ(sink.batch_sizes[1], 8u);
+  const Decoded d = decode_all(sink.frames);
+  EXPECT_EQ(d.raw.size(), 2u);
+  EXPECT_EQ(d.arr.size(), 2u);
+  EXPECT_EQ(d.status.size(), 1u);
+  EXPECT_EQ(out.counters().frames_sent.load(), 17u);
+  EXPECT_EQ(out.counters().transfers_sent.load(), 5u);
+  EXPECT_EQ(out.counters().node_status_sent.load(), 1u);
+}
+
+TEST(CanActuatorOutput, RefusalInsideTheBatchDropsThatTransferAndTheLaterOnes) {
+  FakeClock clk;
+  BatchSink sink;
+  sink.refuse_from = 5;  // RawCommand's 4 frames + the first ArrayCommand frame pass
+  ch::CanActuatorOutput out(params(), sink, clk, nullptr);
+  EXPECT_EQ(out.write(command(300)), OutputStatus::kDropped);
+  EXPECT_EQ(out.counters().frames_sent.load(), 5u);
+  EXPECT_EQ(out.counters().transfers_sent.load(), 1u);     // RawCommand
+  EXPECT_EQ(out.counters().transfers_dropped.load(), 2u);  // ArrayCommand (partial), NodeStatus
+  EXPECT_EQ(out.counters().node_status_sent.load(), 0u);
+  sink.refusal = ch::TxResult::kLinkDown;
+  sink.refuse_from = 0;
+  clk.t += 5'000'000;
+  EXPECT_EQ(out.write(command(300)), OutputStatus::kBusError);
+  EXPECT_EQ(out.counters().transfers_dropped.load(), 4u);
+  sink.refuse_from = -1;
+  clk.t += 5'000'000;
+  EXPECT_EQ(out.write(command(300)), OutputStatus::kOk);
+  const Decoded d = decode_all(sink.frames);
+  EXPECT_EQ(d.raw.size(), 2u);  // tick 1 and tick 3
+  EXPECT_EQ(d.arr.size(), 1u);  // tick 1's partial ArrayCommand never completes
+}
+
+TEST(CanActuatorOutput, CommandClockReplacesTheClockRead) {
+  CountingClock clk;
+  BatchSink sink;
+  StampPlusOffset cc;
+  cc.offset = 7'000'000'000;
+  ch::CanActuatorOutput out(params(), sink, clk, nullptr);
+  out.set_command_clock(&cc);
+  auto c = command(300);
+  c.stamp_ns = 1'000'000'000;  // runtime time 1 s → 8 s on the clock's base
+  ASSERT_EQ(out.write(c), OutputStatus::kOk);
+  c.stamp_ns += 1'000'000'000;  // one heartbeat period later
+  ASSERT_EQ(out.write(c), OutputStatus::kOk);
+  EXPECT_EQ(clk.reads, 0);
+  const Decoded d = decode_all(sink.frames);
+  ASSERT_EQ(d.status.size(), 2u);  // the heartbeat schedule runs on the command's time
+  EXPECT_EQ(d.status[1].uptime_sec, 1u);
+  c.stamp_ns = 0;  // unstamped: the clock is read
+  ASSERT_EQ(out.write(c), OutputStatus::kOk);
+  EXPECT_EQ(clk.reads, 1);
+}
+
 TEST(CanActuatorOutput, LinkDownIsABusError) {
   FakeClock clk;
   CaptureSink sink;

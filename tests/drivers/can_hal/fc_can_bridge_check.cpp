@@ -97,6 +97,20 @@ TEST(FcCanBridge, ClockIsAbsoluteMonotonic) {
   EXPECT_LE(c, nb);
 }
 
+TEST(FcCanBridge, CommandClockIsTheTickReleaseOnMonotonic) {
+  FixedTimeBase tb;
+  omav::fc::CommandMonotonicClock cc(tb);
+  omav::hal::ActuatorCommand c;
+  c.stamp_ns = 5'000'000;  // runtime tick time 5 ms
+  EXPECT_EQ(cc.now_ns(c), -1) << "not enabled (unbound): the HAL must read its clock";
+  cc.enable();
+  EXPECT_EQ(cc.now_ns(c), -1) << "t0 unknown yet (0)";
+  tb.t0 = 123'000'000'000;
+  EXPECT_EQ(cc.now_ns(c), 123'005'000'000);
+  c.stamp_ns = 0;
+  EXPECT_EQ(cc.now_ns(c), -1) << "unstamped command";
+}
+
 TEST(FcCanBridge, MissingInterfaceIsAClearError) {
   omav::fc::CanBridge bridge;
   omav::config::CanConfig cfg;

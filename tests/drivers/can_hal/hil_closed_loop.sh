@@ -15,7 +15,8 @@
 #                     loop keeps its rate, the send errors and the link-down event are counted,
 #                     the socket reopens, commands reach the emulator again after the flap.
 # Environment: HIL_NOISE (off: fly zeroes sim.noise in both runs; on), SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
-# FAULT_AT (SECONDS/2), DOWN_S (0.3), RMSE_TOL (0.20), STATE_PORT (47811).
+# FAULT_AT (SECONDS/2), DOWN_S (0.3), RMSE_TOL (0.20), STATE_PORT (47811); FC_WRAP / EMU_WRAP: a
+# command prefix for omav_fc / the emulator inside the guest (e.g. "strace -c -f -o FILE").
 set -u
 MODE=$1; FC=$2; EMU=$3; SIM=$4; CFG0=$5; SECS=${6:-15}
 OUT=${7:-$(mktemp -d /tmp/hil_closed_loop.XXXXXX)}
@@ -35,7 +36,7 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
   EXTRA=""
   [ "$MODE" = esc-silent ] && EXTRA="--silent-esc 3 --fault-at $FAULT_AT"
   # The emulator receives at a priority above omav_fc's sending allocation thread (80).
-  chrt -f "${EMU_PRIO:-85}" "$EMU" --config "$CFG" --iface vcan0 --state-port "$PORT" --scenario "$SCENARIO" \
+  chrt -f "${EMU_PRIO:-85}" ${EMU_WRAP:-} "$EMU" --config "$CFG" --iface vcan0 --state-port "$PORT" --scenario "$SCENARIO" \
     --wait-for-arm --duration "$(echo "$SECS" | awk '{print $1+10}')" --telemetry-hz "$TELEM_HZ" $EXTRA \
     > "$OUT/emulator.txt" 2>&1 &
   EPID=$!
@@ -47,7 +48,7 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
       sleep "$DOWN_S"; ip link set vcan0 up; echo "flap: up at $(cat /proc/uptime)" ) > "$OUT/flap.txt" 2>&1 &
     FPID=$!
   fi
-  "$FC" --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
+  ${FC_WRAP:-} "$FC" --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
     --duration "$SECS" --out "$OUT/fc" > "$OUT/fc.txt" 2>&1
   FRC=$?
   kill "$EPID" 2>/dev/null; wait "$EPID" 2>/dev/null

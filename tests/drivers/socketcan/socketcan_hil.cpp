@@ -4,8 +4,16 @@
 #include <gtest/gtest.h>
 #include <time.h>
 
+#include <linux/can.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "drivers/socketcan/socketcan.hpp"
 #include "tests/support/alloc_counter.hpp"
@@ -117,6 +125,208 @@ TEST(SocketCanHil, ReceiveQueueOverflowIsCountedFromTheKernel) {
   EXPECT_EQ(f.data[0], 0xEE);
   EXPECT_EQ(rx.counters().rx_kernel_drops.load() + static_cast<std::uint64_t>(got),
             2000u - tx.counters().tx_dropped_full.load() - tx.counters().tx_errors.load());
+}
+
+// ---- batched paths (sendmmsg / recvmmsg) -----------------------------------------------------
+namespace {
+// Drain rx with try_receive_batch until `want` frames arrived or ms passed.
+std::size_t receive_batches(sc::SocketCan& rx, std::vector<dc::CanFrame>& got, std::size_t want, int ms,
+                            std::size_t* calls_with_frames = nullptr) {
+  const std::int64_t end = mono_ns() + ms * 1'000'000LL;
+  dc::CanFrame buf[sc::SocketCan::kMaxBatch];
+  while (got.size() < want && mono_ns() < end) {
+    const std::size_t n = rx.try_receive_batch(buf, sc::SocketCan::kMaxBatch);
+    if (n == 0) {
+      (void)rx.wait_readable(10);
+      continue;
+    }
+    if (calls_with_frames != nullptr) ++*calls_with_frames;
+    for (std::size_t i = 0; i < n; ++i) got.push_back(buf[i]);
+  }
+  return got.size();
+}
+}  // namespace
+
+TEST(SocketCanHil, SendBatchQueuesEveryFrameInOrderAcrossChunks) {
+  sc::SocketCan tx, rx;
+  sc::SocketCanConfig c;
+  c.iface = kIf;
+  c.sndbuf_bytes = 1 << 20;  // room for the whole batch (capped by net.core.wmem_max)
+  std::string err;
+  ASSERT_TRUE(tx.open(c, &err)) << err;
+  c.rcvbuf_bytes = 1 << 20;
+  ASSERT_TRUE(rx.open(c, &err)) << err;
+  constexpr std::size_t kN = 2 * sc::SocketCan::kMaxBatch + 22;  // three sendmmsg chunks
+  std::vector<dc::CanFrame> out(kN);
+  for (std::size_t i = 0; i < kN; ++i) {
+    out[i] = frame(1030, 5, static_cast<std::uint8_t>(i));
+    out[i].data[1] = static_cast<std::uint8_t>(i >> 8);
+    out[i].dlc = 2;
+  }
+  const std::int64_t before = mono_ns();
+  sc::TxResult why = sc::TxResult::kError;
+  const std::size_t sent = tx.try_send_batch(out.data(), kN, &why);
+  const auto& tc = tx.counters();
+  // Every frame offered lands in exactly one counter; what was queued is a prefix.
+  EXPECT_EQ(tc.tx_frames.load() + tc.tx_dropped_full.load() + tc.tx_dropped_down.load() + tc.tx_errors.load(), kN);
+  EXPECT_EQ(tc.tx_frames.load(), sent);
+  EXPECT_EQ(sent, kN) << "refusal " << static_cast<int>(why) << " dropped_full " << tc.tx_dropped_full.load();
+  EXPECT_EQ(why, sc::TxResult::kSent);
+  std::vector<dc::CanFrame> got;
+  std::size_t calls = 0;
+  receive_batches(rx, got, sent, 2000, &calls);
+  const std::int64_t after = mono_ns();
+  ASSERT_EQ(got.size(), sent);
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].id, out[i].id);
+    EXPECT_EQ(got[i].dlc, 2);
+    EXPECT_EQ(got[i].data[0], out[i].data[0]) << "frame " << i << " out of order";
+    EXPECT_EQ(got[i].data[1], out[i].data[1]) << "frame " << i << " out of order";
+    EXPECT_GE(got[i].stamp_ns, before - 1'000'000);
+    EXPECT_LE(got[i].stamp_ns, after + 1'000'000);
+    if (i > 0) EXPECT_GE(got[i].stamp_ns, got[i - 1].stamp_ns);
+  }
+  // Batched receive: far fewer calls than frames (kMaxBatch per call at most).
+  EXPECT_GE(calls, (kN + sc::SocketCan::kMaxBatch - 1) / sc::SocketCan::kMaxBatch);
+  EXPECT_LT(calls, kN / 4);
+  EXPECT_EQ(rx.counters().rx_frames.load(), kN);
+}
+
+TEST(SocketCanHil, SendBatchOnADownLinkCountsEveryFrameAndNeverBlocks) {
+  sc::SocketCan tx;
+  sc::SocketCanConfig c;
+  c.iface = kIf;
+  std::string err;
+  ASSERT_TRUE(tx.open(c, &err)) << err;
+  dc::CanFrame out[10];
+  for (int i = 0; i < 10; ++i) out[i] = frame(1030, 5, static_cast<std::uint8_t>(i));
+  sh("ip link set vcan0 down");
+  sc::TxResult why = sc::TxResult::kSent;
+  EXPECT_EQ(tx.try_send_batch(out, 10, &why), 0u);  // the kernel says ENETDOWN
+  EXPECT_EQ(why, sc::TxResult::kLinkDown);
+  EXPECT_FALSE(tx.link_up());
+  EXPECT_EQ(tx.try_send_batch(out, 7, &why), 0u);  // known down: no syscall
+  EXPECT_EQ(why, sc::TxResult::kLinkDown);
+  EXPECT_EQ(tx.counters().tx_dropped_down.load(), 17u);
+  EXPECT_EQ(tx.counters().tx_frames.load(), 0u);
+  EXPECT_EQ(tx.counters().link_down_events.load(), 1u);
+  sh("ip link set vcan0 up");
+  tx.service();
+  ASSERT_TRUE(tx.link_up());
+  EXPECT_EQ(tx.try_send_batch(out, 10, &why), 10u);
+  EXPECT_EQ(why, sc::TxResult::kSent);
+  EXPECT_EQ(tx.counters().tx_frames.load(), 10u);
+}
+
+TEST(SocketCanHil, ReceiveBatchSkipsAndCountsStandardFramesAndHonoursFilters) {
+  sc::SocketCan rx;
+  sc::SocketCanConfig c;
+  c.iface = kIf;
+  c.accept_type_ids[0] = 1034;
+  c.n_accept = 1;
+  std::string err;
+  ASSERT_TRUE(rx.open(c, &err)) << err;
+  // A plain raw socket sends what our driver never would: 11-bit and RTR frames.
+  const int raw = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  ASSERT_GE(raw, 0);
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, kIf, IFNAMSIZ - 1);
+  ASSERT_EQ(::ioctl(raw, SIOCGIFINDEX, &ifr), 0);
+  sockaddr_can a{};
+  a.can_family = AF_CAN;
+  a.can_ifindex = ifr.ifr_ifindex;
+  ASSERT_EQ(::bind(raw, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  auto put = [&](canid_t id, std::uint8_t b) {
+    can_frame cf{};
+    cf.can_id = id;
+    cf.can_dlc = 1;
+    cf.data[0] = b;
+    ASSERT_EQ(::write(raw, &cf, sizeof cf), static_cast<ssize_t>(sizeof cf));
+  };
+  const canid_t esc_status = CAN_EFF_FLAG | (16u << 24) | (1034u << 8) | 7u;
+  put(esc_status, 1);
+  put(0x123, 2);                                              // 11-bit: passes no filter
+  put(esc_status | CAN_RTR_FLAG, 3);                          // RTR: filtered by the kernel
+  put(CAN_EFF_FLAG | (16u << 24) | (1030u << 8) | 7u, 4);     // other type: filtered
+  put(esc_status, 5);
+  ::close(raw);
+  std::vector<dc::CanFrame> got;
+  receive_batches(rx, got, 2, 1000);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].data[0], 1);
+  EXPECT_EQ(got[1].data[0], 5);
+  EXPECT_EQ(got[0].id, esc_status & CAN_EFF_MASK);
+  dc::CanFrame buf[4];
+  EXPECT_EQ(rx.try_receive_batch(buf, 4), 0u);  // nothing else queued
+  EXPECT_EQ(rx.counters().rx_frames.load(), 2u);
+
+  // Unfiltered, the 11-bit frame reaches the socket and is counted, not returned.
+  sc::SocketCan all;
+  c.n_accept = 0;
+  ASSERT_TRUE(all.open(c, &err)) << err;
+  sc::SocketCan tx;
+  ASSERT_TRUE(tx.open(c, &err)) << err;
+  const int raw2 = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  ASSERT_GE(raw2, 0);
+  ASSERT_EQ(::bind(raw2, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  can_frame std_frame{};
+  std_frame.can_id = 0x321;
+  std_frame.can_dlc = 0;
+  ASSERT_EQ(::write(raw2, &std_frame, sizeof std_frame), static_cast<ssize_t>(sizeof std_frame));
+  ::close(raw2);
+  ASSERT_EQ(tx.try_send(frame(1030, 5, 9)), sc::TxResult::kSent);
+  got.clear();
+  receive_batches(all, got, 1, 1000);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].data[0], 9);
+  EXPECT_EQ(all.counters().rx_non_extended.load(), 1u);
+}
+
+TEST(SocketCanHil, ReceiveBatchCountsKernelDrops) {
+  sc::SocketCan tx, rx;
+  sc::SocketCanConfig c;
+  c.iface = kIf;
+  std::string err;
+  ASSERT_TRUE(tx.open(c, &err)) << err;
+  c.rcvbuf_bytes = 256;  // the kernel raises it to its minimum: a few dozen frames
+  ASSERT_TRUE(rx.open(c, &err)) << err;
+  dc::CanFrame out[sc::SocketCan::kMaxBatch];
+  for (std::size_t i = 0; i < sc::SocketCan::kMaxBatch; ++i) out[i] = frame(1030, 5, static_cast<std::uint8_t>(i));
+  std::size_t offered = 0;
+  for (int k = 0; k < 30; ++k) {
+    (void)tx.try_send_batch(out, sc::SocketCan::kMaxBatch, nullptr);
+    offered += sc::SocketCan::kMaxBatch;
+  }
+  std::vector<dc::CanFrame> got;
+  receive_batches(rx, got, offered, 300);
+  EXPECT_LT(got.size(), offered);
+  dc::CanFrame last = frame(1030, 5, 0xEE);
+  ASSERT_EQ(tx.try_send_batch(&last, 1, nullptr), 1u);
+  const std::size_t before = got.size();
+  receive_batches(rx, got, before + 1, 500);
+  ASSERT_EQ(got.size(), before + 1);
+  EXPECT_EQ(got.back().data[0], 0xEE);
+  EXPECT_EQ(rx.counters().rx_kernel_drops.load() + got.size(),
+            offered + 1 - tx.counters().tx_dropped_full.load() - tx.counters().tx_errors.load());
+}
+
+TEST(SocketCanHil, BatchedSendAndReceiveNeverTouchTheHeap) {
+  sc::SocketCan tx, rx;
+  sc::SocketCanConfig c;
+  c.iface = kIf;
+  std::string err;
+  ASSERT_TRUE(tx.open(c, &err)) << err;
+  ASSERT_TRUE(rx.open(c, &err)) << err;
+  dc::CanFrame out[8], in[sc::SocketCan::kMaxBatch];
+  for (int i = 0; i < 8; ++i) out[i] = frame(1030, 5, static_cast<std::uint8_t>(i));
+  std::size_t got = 0;
+  omav::test::HeapGuard g;
+  for (int i = 0; i < 50; ++i) {
+    (void)tx.try_send_batch(out, 8, nullptr);
+    got += rx.try_receive_batch(in, sc::SocketCan::kMaxBatch);
+  }
+  EXPECT_EQ(g.count(), 0u);
+  EXPECT_GT(got, 0u);
 }
 
 TEST(SocketCanHil, InterfaceDownIsDetectedAndUpIsRecovered) {

@@ -1,6 +1,11 @@
 // UDP state stream (plant emulator -> omav_fc): byte layout, validation, newest-wins input.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
 
@@ -62,6 +67,41 @@ TEST(StatePacket, RoundTripsAndRejectsBadPackets) {
   s.x.v_B_m_s.x() = std::nan("");
   us::encode_state(s, b);
   EXPECT_FALSE(us::decode_state(b, sizeof b, m));
+}
+
+// read_latest() drains with recvmmsg in batches of 8: a backlog of several batches, with a
+// malformed datagram and a stale one inside, is drained in one call and the newest wins.
+TEST(UdpState, BacklogOfSeveralBatchesIsDrainedInOneRead) {
+  us::UdpStateInput in;
+  std::string err;
+  ASSERT_TRUE(in.open(0, &err)) << err;
+  us::UdpStateSender out;
+  ASSERT_TRUE(out.open(in.port(), &err)) << err;
+  for (std::uint32_t s = 1; s <= 19; ++s) ASSERT_TRUE(out.send(sample(s)));
+  ASSERT_TRUE(out.send(sample(4)));  // stale
+  {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(in.port());
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    std::uint8_t junk[us::kStatePacketBytes + 40] = {};  // longer than a packet
+    us::encode_state(sample(99), *reinterpret_cast<std::uint8_t(*)[us::kStatePacketBytes]>(junk));
+    ASSERT_EQ(::sendto(fd, junk, sizeof junk, 0, reinterpret_cast<sockaddr*>(&a), sizeof a),
+              static_cast<ssize_t>(sizeof junk));
+    ::close(fd);
+  }
+  ASSERT_TRUE(out.send(sample(21)));
+  omav::hal::StateMeasurement m;
+  ASSERT_TRUE(in.read_latest(m));
+  EXPECT_EQ(m.seq, 21u);
+  EXPECT_EQ(in.received(), 21u);  // 19 + stale + newest
+  EXPECT_EQ(in.out_of_order(), 1u);
+  EXPECT_EQ(in.malformed(), 1u);
+  ASSERT_TRUE(in.read_latest(m));  // nothing new: the same newest sample again
+  EXPECT_EQ(m.seq, 21u);
+  EXPECT_EQ(in.received(), 21u);
 }
 
 TEST(UdpState, NewestSampleWinsAndOldOnesAreCounted) {
