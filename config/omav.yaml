@@ -119,12 +119,13 @@ runtime:
   status_rate_hz: 1                      # status line of the telemetry thread
   lock_memory: true                      # mlockall(MCL_CURRENT | MCL_FUTURE)
   # SCHED_FIFO priority 1..99, cpu -1 = no affinity, phase_us = release offset within the
-  # period: the plant steps (and samples) at 0, the NMPC reads the sample at +0.2 ms, the
-  # allocation applies the new trajectory at +1.5 ms (NMPC feedback p99 ~0.6 ms here), so
-  # sample → actuation is ~1.5 ms and threads sharing a CPU never wake at the same instant.
+  # period: the plant steps (and samples) at 0; the allocation reads the sample at +0.3 ms,
+  # gates it through the EKF and forwards it; the NMPC plans from it at +0.5 ms (from the
+  # sample's time, so the plan is not late), and the next allocation tick applies the plan.
+  # Threads sharing a CPU never wake at the same instant.
   threads:
-    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512, phase_us: 200}
-    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 1500}
+    nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512, phase_us: 500}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 300}
     sim:        {fifo: true, priority: 81, cpu: 0, prefault_stack_kib: 256, phase_us: 0}  # with alloc
   failsafe:
     stale_state_periods: 3               # state older than 3 NMPC periods (30 ms) is stale

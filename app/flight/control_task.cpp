@@ -40,7 +40,10 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
   last_ = m;
   r.state_ok = true;
 
-  const double t_s = static_cast<double>(now_ns) * 1e-9;
+  // The plan starts where its x0 was measured: at the sample's stamp (= now in lock-step; in
+  // real time up to one allocation period earlier), so the allocation, which applies the
+  // wrench due at its own tick, never treats an older state as the current one.
+  const double t_s = static_cast<double>(m.stamp_ns) * 1e-9;
   ControllerInput in;
   in.t_s = t_s;
   in.x = m.x;

@@ -39,7 +39,8 @@ class ControlTask {
       : ctrl_(&controller), ref_(reference), state_(state), p_(params) {}
 
   /// One control tick at time now. `traj` is the trajectory being applied (in: for the
-  /// wrench being applied now; out: the new one when the controller succeeded).
+  /// wrench being applied now; out: the new one when the controller succeeded). The new
+  /// trajectory starts at the stamp of the state sample it was computed from.
   ControlTickResult step(std::int64_t now_ns, const Disturbance& d_hat, WrenchTrajectory& traj) noexcept;
 
   /// Swap the controller (failsafe to PD). The new controller is reset on the next step.

@@ -33,7 +33,7 @@ Vec6 stacked(const Disturbance& d) {
 FlightRuntime::FlightRuntime(const FlightSetup& s)
     : s_(s),
       log_(s.log),
-      est_input_(est_, s.nmpc_state_input),
+      est_input_(est_),
       control_(*s.controller, *s.reference, est_input_, control_params(s)),
       guarded_(*s.actuator_output),
       alloc_task_(*s.allocator, guarded_, 1.0 / s.rt.allocation_rate_hz),
@@ -161,7 +161,11 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   const double t_s = static_cast<double>(now) * 1e-9;
   const double dt_s = 1.0 / s_.rt.allocation_rate_hz;
 
-  // 1. State from the HAL; new samples go to the EKF and on to the NMPC.
+  // 1. State from the HAL: a new sample goes to the EKF (age-checked, chi-square gated) and,
+  // if accepted, on to the NMPC (and the PD failsafe). Before take-off (frozen world, zero
+  // command: fusing would "explain" the hover with a disturbance) and without an observer,
+  // every valid sample is forwarded; after a disarm the observer stops.
+  const bool flying = takeoff_s.load(std::memory_order_relaxed) >= 0.0 && fsm_.mode() != FlightMode::kDisarmed;
   hal::StateMeasurement m;
   if (s_.state_input->read_latest(m)) {
     const bool fresh_seq = !have_seq_ || m.seq != last_seq_;
@@ -171,21 +175,34 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
     have_meas_ = true;
     const bool ok = m.valid && flight::state_is_finite(m.x);
     if (ok) last_good_q_ = m.x.q_WB.normalized();
-    // The EKF runs from take-off on (before it the world is frozen and the commanded wrench
-    // is zero: fusing those samples would "explain" the hover with a disturbance force).
-    const bool flying = takeoff_s.load(std::memory_order_relaxed) >= 0.0;
-    if (fresh_seq && ok && flying && s_.observer) {
-      if (!observer_ready_) {
-        s_.observer->reset(m.x);
-        observer_ready_ = true;
+    if (fresh_seq) {
+      samples_new.fetch_add(1, std::memory_order_relaxed);
+      bool accept = ok;
+      if (ok && flying && s_.observer) {
+        if (!observer_ready_) {
+          s_.observer->reset(m.x);
+          observer_ready_ = true;
+        } else {
+          accept = s_.observer->update_with_age(m.x, static_cast<double>(now - m.stamp_ns) * 1e-9);
+        }
+      }
+      if (accept) {
+        gated_meas_ = m;
+        have_gated_ = true;
       } else {
-        s_.observer->update(m.x);
+        samples_withheld.fetch_add(1, std::memory_order_relaxed);
       }
     }
   }
+  if (s_.observer) {
+    const ObserverHealth h = s_.observer->health();
+    observer_accepted.store(h.accepted, std::memory_order_relaxed);
+    observer_rejected.store(h.rejected, std::memory_order_relaxed);
+    observer_late.store(h.late, std::memory_order_relaxed);
+  }
   StateEstimate& e = est_.back();
-  e.m = last_meas_;
-  e.has_state = have_meas_;
+  e.m = gated_meas_;
+  e.has_state = have_gated_;
   e.d_hat = (s_.observer && observer_ready_) ? s_.observer->estimate() : Disturbance{};
   const Disturbance d_hat = e.d_hat;
   est_.publish();
@@ -205,7 +222,9 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   in.command = static_cast<Command>(cmd_.exchange(0, std::memory_order_acq_rel));
   in.shutdown = runtime::shutdown_requested();
   in.state_received = have_meas_;
-  in.state_age_s = have_meas_ ? static_cast<double>(now - last_meas_.stamp_ns) * 1e-9 : 1e9;
+  // Age of the sample the controllers fly on (an outlier withheld by the gate ages it);
+  // validity of the newest raw one (a NaN sample is reported at once).
+  in.state_age_s = have_gated_ ? static_cast<double>(now - gated_meas_.stamp_ns) * 1e-9 : 1e9;
   in.state_valid = have_meas_ && last_meas_.valid && flight::state_is_finite(last_meas_.x);
   in.nmpc_bad_streak = bad;
   in.actuator_error_streak = guarded_.error_streak();
@@ -217,9 +236,18 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   switch (src) {
     case ControlSource::kNmpc:
       if (takeoff_s.load(std::memory_order_relaxed) < 0.0) {  // first tracking tick: take off
-        s_.reference->set_takeoff_rt(t_s);
-        if (s_.sim) s_.sim->release_rt(now);
-        takeoff_s.store(t_s, std::memory_order_relaxed);
+        // The simulated world starts on its sample grid (at or just before now), so samples
+        // fall where the thread phases expect them; the reference starts at the same instant.
+        const std::int64_t to_ns = s_.sim ? s_.sim->release_rt(now) : now;
+        const double to_s = static_cast<double>(to_ns) * 1e-9;
+        s_.reference->set_takeoff_rt(to_s);
+        takeoff_s.store(to_s, std::memory_order_relaxed);
+        // The observer starts here, from the state the vehicle takes off in (as omav_sim's
+        // starts at t = 0), and predicts with this tick's wrench below.
+        if (s_.observer && have_gated_ && !observer_ready_) {
+          s_.observer->reset(gated_meas_.x);
+          observer_ready_ = true;
+        }
       }
       r = alloc_task_.step(now, traj_in_.traj, true);
       nmpc_ticks.fetch_add(1, std::memory_order_relaxed);
@@ -228,7 +256,7 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
     case ControlSource::kPd: {
       ControllerInput ci;
       ci.t_s = t_s;
-      ci.x = last_meas_.x;
+      ci.x = have_gated_ ? gated_meas_.x : last_meas_.x;
       ci.x.q_WB.normalize();
       ci.w_applied = last_result_.w_cmd;
       ci.d_hat = d_hat;
@@ -279,7 +307,7 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
     ls.euler_ref_rad = euler_zyx(rp.q_WB);
     ls.v_ref_W_m_s = rp.v_W_m_s;
     ls.w_ref_B_rad_s = rp.w_B_rad_s;
-    const RigidBodyState& x = s_.sim ? truth_.x : last_meas_.x;
+    const RigidBodyState& x = s_.sim ? truth_.x : last_meas_.x;  // logged: truth, else the raw sample
     ls.p_W_m = x.p_W_m;
     ls.euler_rad = euler_zyx(x.q_WB);
     ls.v_W_m_s = x.v_W_m_s();

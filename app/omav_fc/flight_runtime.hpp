@@ -41,9 +41,7 @@ struct FlightSetup {
   PdController* pd{nullptr};                 // failsafe controller (allocation thread)
   Allocator* allocator{nullptr};
   SimWorld* sim{nullptr};                    // --hal sim
-  hal::StateInput* state_input{nullptr};
-  hal::StateInput* nmpc_state_input{nullptr};  // optional second reader: NMPC reads the HAL
-                                               // directly (lower latency), else the estimate
+  hal::StateInput* state_input{nullptr};     // read by the allocation thread only
   hal::ActuatorOutput* actuator_output{nullptr};
   telemetry::RunLog* log{nullptr};           // capacity reserved by the caller
 };
@@ -89,6 +87,9 @@ class FlightRuntime {
   std::atomic<double> last_tracking_t_s{0.0};
   std::atomic<double> takeoff_s{-1.0};     // runtime time of take-off (first tracking tick)
   std::atomic<std::uint32_t> recoveries{0};
+  // State samples seen by the allocation thread and what the observer made of them.
+  std::atomic<std::uint64_t> samples_new{0}, samples_withheld{0};
+  std::atomic<std::uint64_t> observer_accepted{0}, observer_rejected{0}, observer_late{0};
 
   const flight::ControlTaskCounters& control_counters() const noexcept { return control_.counters(); }
   const flight::AllocationTaskCounters& allocation_counters() const noexcept { return alloc_task_.counters(); }
@@ -97,14 +98,13 @@ class FlightRuntime {
   const hal::ActuatorCommand& last_sent() const noexcept { return guarded_.last_sent(); }
 
  private:
-  // The NMPC's state: straight from the HAL if it has its own reader, else the sample the
-  // allocation thread last forwarded with the estimate.
+  // The NMPC's state: the newest sample the allocation thread's observer accepted (its
+  // chi-square gate, NaN and age checks), forwarded with the estimate; without an observer,
+  // or before take-off, every valid sample. An outlier never becomes the NMPC's x0.
   class EstimateInput final : public hal::StateInput {
    public:
-    EstimateInput(runtime::TripleBuffer<StateEstimate>& b, hal::StateInput* direct) noexcept
-        : b_(b), direct_(direct) {}
+    explicit EstimateInput(runtime::TripleBuffer<StateEstimate>& b) noexcept : b_(b) {}
     bool read_latest(hal::StateMeasurement& out) noexcept override {
-      if (direct_) return direct_->read_latest(out);
       b_.update();
       if (!b_.front().has_state) return false;
       out = b_.front().m;
@@ -113,7 +113,6 @@ class FlightRuntime {
 
    private:
     runtime::TripleBuffer<StateEstimate>& b_;
-    hal::StateInput* direct_;
   };
 
   void thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p, int which);
@@ -140,8 +139,10 @@ class FlightRuntime {
   // Allocation thread state.
   TrajectoryMsg traj_in_;
   bool have_traj_{false};
-  hal::StateMeasurement last_meas_;
+  hal::StateMeasurement last_meas_;   // newest sample from the HAL (raw)
   bool have_meas_{false};
+  hal::StateMeasurement gated_meas_;  // newest sample the observer accepted (controllers' x)
+  bool have_gated_{false};
   bool have_seq_{false};
   std::uint32_t last_seq_{0};
   bool observer_ready_{false};

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,12 +39,26 @@ bool parse_fault(const std::string& spec, fc::FaultPlan& f) {
   if (at == std::string::npos) return false;
   const std::string kind = spec.substr(0, at);
   double t = 0.0;
+  double magnitude = 10.0;  // state-jump: metres
   try {
-    t = std::stod(spec.substr(at + 1));
+    std::size_t used = 0;
+    const std::string rest = spec.substr(at + 1);
+    t = std::stod(rest, &used);
+    if (used < rest.size()) {
+      if (kind != "state-jump" || rest[used] != ':') return false;
+      std::size_t used_m = 0;
+      const std::string m = rest.substr(used + 1);
+      magnitude = std::stod(m, &used_m);
+      if (used_m != m.size()) return false;
+    }
   } catch (...) {
     return false;
   }
-  if (kind == "state-stale") f.state_stale_at_s = t;
+  if (!std::isfinite(t) || t < 0.0 || !std::isfinite(magnitude)) return false;
+  if (kind == "state-jump") {
+    f.state_jump_at_s = t;
+    f.state_jump_m = magnitude;
+  } else if (kind == "state-stale") f.state_stale_at_s = t;
   else if (kind == "state-nan") f.state_nan_at_s = t;
   else if (kind == "actuator-error") f.actuator_error_at_s = t;
   else if (kind == "nmpc-fail") f.nmpc_fail_at_s = t;
@@ -95,7 +110,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "flight time in s (default: the scenario's)");
   app.add_option("--out", out_dir, "output directory");
   app.add_option("--disturbance", disturbance, "default|off")->check(CLI::IsMember({"default", "off"}));
-  app.add_option("--fault", faults, "inject KIND@T: state-stale, state-nan, actuator-error, nmpc-fail");
+  app.add_option("--fault", faults, "inject KIND@T: state-stale, state-nan, state-jump (2 samples off by 10 m in x; state-jump@T:M for M metres), actuator-error, nmpc-fail");
   app.add_flag("--no-rt", no_rt, "do not request SCHED_FIFO/affinity/mlockall");
   app.add_flag("--self-test-monitors", self_test, "check the heap/lock hooks and exit");
   CLI11_PARSE(app, argc, argv);
@@ -105,8 +120,8 @@ int main(int argc, char** argv) {
   fc::FaultPlan fault_plan;
   for (const auto& f : faults)
     if (!parse_fault(f, fault_plan)) {
-      std::cerr << "omav_fc: --fault " << f << ": expected KIND@SECONDS with KIND one of "
-                << "state-stale|state-nan|actuator-error|nmpc-fail\n";
+      std::cerr << "omav_fc: --fault " << f << ": expected KIND@SECONDS (state-jump@SECONDS[:METRES]) with KIND one of "
+                << "state-stale|state-nan|state-jump|actuator-error|nmpc-fail\n";
       return 2;
     }
   try {
@@ -154,7 +169,6 @@ int main(int argc, char** argv) {
     setup.allocator = &allocator;
     setup.sim = &world;
     setup.state_input = &world.state_input();
-    setup.nmpc_state_input = &world.state_input_nmpc();
     setup.actuator_output = &world.actuator_output();
     setup.log = &log;
     fc::CanBridge can_bridge;  // --hal can (declared before rt: outlives its threads)

@@ -62,6 +62,13 @@ std::string status_line(const FlightRuntime& rt, double t_s) {
                   h->compute.quantile_us(0.5), h->compute.quantile_us(0.99));
     s += buf;
   }
+  std::snprintf(buf, sizeof buf, " | state new=%llu withheld=%llu ekf acc/rej/late=%llu/%llu/%llu",
+                static_cast<unsigned long long>(rt.samples_new.load()),
+                static_cast<unsigned long long>(rt.samples_withheld.load()),
+                static_cast<unsigned long long>(rt.observer_accepted.load()),
+                static_cast<unsigned long long>(rt.observer_rejected.load()),
+                static_cast<unsigned long long>(rt.observer_late.load()));
+  s += buf;
   std::snprintf(buf, sizeof buf, " | rt_heap=%llu rt_locks=%llu",
                 static_cast<unsigned long long>(rt.alloc.slot.allocations.load() +
                                                 rt.nmpc.slot.allocations.load() +
@@ -79,6 +86,7 @@ std::string health_csv_header() {
     for (const char* f : {"cycles", "overruns", "missed", "lat_p50_us", "lat_p99_us", "lat_max_us",
                           "cmp_p50_us", "cmp_p99_us", "cmp_max_us", "heap", "locks"})
       h += std::string(",") + n + "_" + f;
+  h += ",samples_new,samples_withheld,ekf_accepted,ekf_rejected,ekf_late";
   return h;
 }
 
@@ -100,6 +108,12 @@ std::string health_csv_row(const FlightRuntime& rt, double t_s) {
                   static_cast<unsigned long long>(ti.slot.lock_calls.load()));
     row += buf;
   }
+  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%llu", static_cast<unsigned long long>(rt.samples_new.load()),
+                static_cast<unsigned long long>(rt.samples_withheld.load()),
+                static_cast<unsigned long long>(rt.observer_accepted.load()),
+                static_cast<unsigned long long>(rt.observer_rejected.load()),
+                static_cast<unsigned long long>(rt.observer_late.load()));
+  row += buf;
   return row;
 }
 
@@ -151,6 +165,12 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
       {"output_errors", rt.output_errors.load()},
       {"last_tracking_t_s", rt.last_tracking_t_s.load()},
   };
+  // State samples through the allocation thread's observer gate (what reaches the NMPC).
+  j["state_input"] = {{"samples_new", rt.samples_new.load()},
+                      {"withheld", rt.samples_withheld.load()},
+                      {"observer_accepted", rt.observer_accepted.load()},
+                      {"observer_rejected", rt.observer_rejected.load()},
+                      {"observer_late", rt.observer_late.load()}};
   const auto& cc = rt.control_counters();
   j["control_task"] = {{"ticks", cc.ticks}, {"no_state", cc.no_state}, {"stale_state", cc.stale_state},
                        {"invalid_state", cc.invalid_state}, {"controller_errors", cc.controller_errors},

@@ -9,7 +9,6 @@ SimWorld::SimWorld(sim::Plant& plant, double state_rate_hz, const FaultPlan& fau
       faults_(faults),
       state_period_ns_(static_cast<std::int64_t>(1e9 / state_rate_hz + 0.5)),
       state_in_(meas_),
-      state_in_nmpc_(meas_nmpc_),
       act_out_(cmd_, plant_now_ns_, faults.actuator_error_at_s) {}
 
 bool SimWorld::StateIn::read_latest(hal::StateMeasurement& out) noexcept {
@@ -30,17 +29,15 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
   if (!released_) {
     const std::int64_t to = takeoff_ns_.load(std::memory_order_acquire);
     if (to >= 0 && t_ns >= to) {
-      // Plant time 0 on the physics-step grid at or before take-off, so samples fall on the
-      // sim thread's ticks (and the allocation, phased after it, reads them fresh).
-      const auto dt_ns = static_cast<std::int64_t>(1e9 / plant_.params().physics_rate_hz + 0.5);
+      // Plant time 0 = take-off, already on the sample grid (release_rt): the samples fall on
+      // the sim thread's ticks at phase 0 (and the allocation, phased after it, reads them fresh).
       released_ = true;
-      offset_ns_ = to - to % dt_ns;
+      offset_ns_ = to;
     } else if (t_ns >= next_paused_ns_) {  // frozen world: fresh samples of the initial state
       next_paused_ns_ = t_ns + state_period_ns_;
       hal::StateMeasurement m = plant_.measure();
       m.stamp_ns = t_ns;
       meas_.write(m);
-      meas_nmpc_.write(m);
       samples_.fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -60,8 +57,11 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
         m.stamp_ns += offset_ns_;
         if (faults_.state_nan_at_s >= 0.0 && t_s >= faults_.state_nan_at_s)
           m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN();
+        if (jump_samples_left_ > 0 && faults_.state_jump_at_s >= 0.0 && t_s >= faults_.state_jump_at_s) {
+          --jump_samples_left_;  // outliers (a glitch of the motion-capture system)
+          m.x.p_W_m.x() += faults_.state_jump_m;
+        }
         meas_.write(m);
-        meas_nmpc_.write(m);
         samples_.fetch_add(1, std::memory_order_relaxed);
       }
     }

@@ -18,6 +18,8 @@ namespace omav::fc {
 struct FaultPlan {
   double state_stale_at_s{-1.0};      // the state input stops delivering new samples
   double state_nan_at_s{-1.0};        // samples carry NaN position
+  double state_jump_at_s{-1.0};       // from then on, 2 samples (one NMPC period, so the NMPC
+  double state_jump_m{10.0};          // would read one) are off by state_jump_m in x
   double actuator_error_at_s{-1.0};   // the actuator output reports bus errors
   double nmpc_fail_at_s{-1.0};        // the wrench controller reports failure
 };
@@ -31,13 +33,17 @@ class SimWorld {
   /// Before take-off the world is frozen in its initial (hover) state and its samples are
   /// stamped with the current time, so the vehicle can be armed where the scenario starts.
   void advance_to_rt(std::int64_t t_ns) noexcept;
-  /// Allocation thread, once: the vehicle takes off at runtime time t_ns (plant time 0).
-  void release_rt(std::int64_t t_ns) noexcept { takeoff_ns_.store(t_ns, std::memory_order_release); }
+  /// Allocation thread, once: the vehicle takes off. Plant time 0 is put on the state-sample
+  /// grid of the runtime clock at or before t_ns (so samples fall at phase 0 of each sample
+  /// period, where the thread phases expect them); returns that runtime time.
+  std::int64_t release_rt(std::int64_t t_ns) noexcept {
+    const std::int64_t to = t_ns - t_ns % state_period_ns_;
+    takeoff_ns_.store(to, std::memory_order_release);
+    return to;
+  }
 
   /// HAL state input (read by exactly one thread: the allocation thread).
   hal::StateInput& state_input() noexcept { return state_in_; }
-  /// A second reader of the same samples, for the NMPC thread (one TripleBuffer per reader).
-  hal::StateInput& state_input_nmpc() noexcept { return state_in_nmpc_; }
   /// HAL actuator output (written by exactly one thread: the allocation thread).
   hal::ActuatorOutput& actuator_output() noexcept { return act_out_; }
   /// Newest truth (read by the allocation thread for the log).
@@ -77,16 +83,15 @@ class SimWorld {
   std::int64_t next_paused_ns_{0};   // runtime time of the next sample while frozen
   std::int64_t offset_ns_{0};        // runtime time = plant time + offset
   bool released_{false};
+  int jump_samples_left_{2};
   std::atomic<std::int64_t> takeoff_ns_{-1};
   runtime::TripleBuffer<hal::StateMeasurement> meas_;
-  runtime::TripleBuffer<hal::StateMeasurement> meas_nmpc_;
   runtime::TripleBuffer<hal::ActuatorCommand> cmd_;
   runtime::TripleBuffer<SimTruth> truth_;
   std::atomic<std::int64_t> plant_now_ns_{0};
   std::atomic<std::uint64_t> steps_{0};
   std::atomic<std::uint64_t> samples_{0};
   StateIn state_in_;
-  StateIn state_in_nmpc_;
   ActOut act_out_;
 };
 

@@ -4,9 +4,18 @@
 // update() whenever a new pose/twist sample arrives (eq. 19), estimate() read by the
 // controller each control tick (eq. 11: Δf_k = Δf̂(t), Δτ_k = Δτ̂(t)).
 // All calls are noexcept, allocation-free and real-time safe.
+#include <cstdint>
+
 #include "core/model/rigid_body.hpp"
 
 namespace omav {
+
+/// What an observer did with the samples it was offered (for telemetry).
+struct ObserverHealth {
+  std::uint64_t accepted{0};  // samples fused
+  std::uint64_t rejected{0};  // samples refused: gate (outlier), NaN or numeric failure
+  std::uint64_t late{0};      // samples refused as older than the observer's age limit
+};
 
 class DisturbanceObserver {
  public:
@@ -15,11 +24,15 @@ class DisturbanceObserver {
   virtual void predict(const Wrench& w_cmd, double dt_s) noexcept = 0;
   /// Fuse a pose + twist sample; returns false if it was rejected (gate, NaN).
   virtual bool update(const RigidBodyState& z) noexcept = 0;
+  /// As update() for a sample taken age_s ago: one older than the observer's limit (or with
+  /// a NaN age) is not fused and returns false.
+  virtual bool update_with_age(const RigidBodyState& z, double age_s) noexcept = 0;
   /// Current estimate: Δf in the world frame, Δτ in the body frame.
   virtual Disturbance estimate() const noexcept = 0;
   /// Re-initialise around a state (disturbance estimate to zero).
   virtual void reset(const RigidBodyState& x) noexcept = 0;
   virtual const char* name() const noexcept = 0;
+  virtual ObserverHealth health() const noexcept = 0;
 };
 
 }  // namespace omav

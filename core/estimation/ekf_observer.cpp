@@ -5,12 +5,20 @@ namespace omav {
 bool EkfObserver::update(const RigidBodyState& z) noexcept {
   const EkfUpdateResult pose = ekf_.update_pose(z.p_W_m, z.q_WB);
   const EkfUpdateResult twist = ekf_.update_twist(z.v_B_m_s, z.w_B_rad_s);
-  return pose == EkfUpdateResult::kAccepted && twist == EkfUpdateResult::kAccepted;
+  // A sample fused ungated after a gate lock-out (the state really moved) counts as accepted:
+  // the filter now follows it, so the controller must too.
+  const auto fused = [](EkfUpdateResult r) {
+    return r == EkfUpdateResult::kAccepted || r == EkfUpdateResult::kAcceptedRecovery;
+  };
+  const bool ok = fused(pose) && fused(twist);
+  ++(ok ? health_.accepted : health_.rejected);
+  return ok;
 }
 
 bool EkfObserver::update_with_age(const RigidBodyState& z, double age_s) noexcept {
   if (!(age_s <= ekf_.params().max_measurement_age_s)) {  // also a NaN age
     ++late_;
+    ++health_.late;
     return false;
   }
   return update(z);

@@ -18,14 +18,17 @@ class EkfObserver final : public DisturbanceObserver {
       : ekf_(model, params) {}
 
   void predict(const Wrench& w_cmd, double dt_s) noexcept override { ekf_.predict(w_cmd, dt_s); }
-  /// Fuse pose then twist; false if either was rejected (gate, NaN, numeric).
+  /// Fuse pose then twist; false if either was rejected (gate, NaN, numeric). A sample fused
+  /// ungated in a gate lock-out recovery counts as accepted.
   bool update(const RigidBodyState& z) noexcept override;
   /// As update(), but a sample older than max_measurement_age_s (or with a NaN age) is not
   /// fused: the filter keeps predicting and the sample is counted in late_samples().
-  bool update_with_age(const RigidBodyState& z, double age_s) noexcept;
+  bool update_with_age(const RigidBodyState& z, double age_s) noexcept override;
   Disturbance estimate() const noexcept override { return ekf_.disturbance(); }
   void reset(const RigidBodyState& x) noexcept override { ekf_.reset(x); }
   const char* name() const noexcept override { return "ekf"; }
+  /// Per sample (pose and twist counted as one): accepted if both were fused.
+  ObserverHealth health() const noexcept override { return health_; }
 
   const DisturbanceEkf& ekf() const noexcept { return ekf_; }
   std::uint64_t late_samples() const noexcept { return late_; }
@@ -33,6 +36,7 @@ class EkfObserver final : public DisturbanceObserver {
  private:
   DisturbanceEkf ekf_;
   std::uint64_t late_{0};
+  ObserverHealth health_;
 };
 
 }  // namespace omav

@@ -53,6 +53,28 @@ TEST(EkfObserver, RejectedSamplesReturnFalseAndLateOnesAreNotFused) {
   EXPECT_EQ(obs.ekf().counters().accepted, 3u);  // twist of `far`, pose+twist of the last
 }
 
+// A state that really moved (10 m, held) is rejected by the gate gate_recovery_samples − 1
+// times in a row; the next one is fused ungated by the lock-out recovery, and that sample counts as accepted
+// (the controller behind a GatedStateInput must follow the filter). health() counts per sample.
+TEST(EkfObserver, LockOutRecoveryCountsAsAcceptedAndHealthCountsEachSample) {
+  DisturbanceEkfParams p;
+  p.gate_recovery_samples = 4;
+  EkfObserver obs(model(), p);
+  RigidBodyState x;
+  obs.reset(x);
+  RigidBodyState moved = x;
+  moved.p_W_m.x() = 10.0;
+  for (int k = 0; k + 1 < p.gate_recovery_samples; ++k) EXPECT_FALSE(obs.update(moved)) << k;
+  EXPECT_TRUE(obs.update(moved));
+  EXPECT_EQ(obs.ekf().counters().accepted_recovery, 1u);
+  EXPECT_NEAR(obs.ekf().state().p_W_m.x(), 10.0, 0.5);  // the filter followed the move
+  EXPECT_FALSE(obs.update_with_age(moved, 1.0));
+  const ObserverHealth h = obs.health();
+  EXPECT_EQ(h.accepted, 1u);
+  EXPECT_EQ(h.rejected, static_cast<std::uint64_t>(p.gate_recovery_samples - 1));
+  EXPECT_EQ(h.late, 1u);
+}
+
 TEST(EkfObserver, PredictAndUpdateDoNotAllocate) {
   EkfObserver obs(model(), DisturbanceEkfParams{});
   DisturbanceObserver& o = obs;

@@ -224,12 +224,7 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
   EXPECT_GE(kept, 0.6) << freezes.size() << " host freezes left too little of the flight";
   EXPECT_LE(ef.pos_rmse_m, 1.2 * es.pos_rmse_m)
       << "omav_fc position RMSE " << ef.pos_rmse_m << " m vs omav_sim " << es.pos_rmse_m << " m";
-  // Attitude: the 20 % is NOT met. omav_sim runs sample, NMPC, allocation and plant
-  // update at the same instant; omav_fc has ~2 ms from sample to actuation (NMPC at +0.2 ms,
-  // allocation at +1.5 ms, plant applies at its next 1 ms step) and the attitude loop feels it:
-  // measured 1.3-1.5x omav_sim's attitude RMSE on the figure eight (position 1.0-1.15x). This
-  // bound guards against regressions beyond that; see app/omav_fc/README.md.
-  EXPECT_LE(ef.att_rmse_deg, 1.7 * es.att_rmse_deg)
+  EXPECT_LE(ef.att_rmse_deg, 1.2 * es.att_rmse_deg)
       << "omav_fc attitude RMSE " << ef.att_rmse_deg << " deg vs omav_sim " << es.att_rmse_deg << " deg";
   const json mf = load(d / "metrics.json");
   const json ms = load(ds / "metrics.json");
@@ -313,8 +308,95 @@ TEST(OmavFc, NanStateEntersFailsafeAndNoNanReachesTheHal) {
   const json rt = load(d / "runtime.json");
   EXPECT_EQ(rt["failsafe"]["reason"].get<std::string>(), "state_invalid");
   EXPECT_EQ(rt["failsafe"]["nonfinite_commands_to_hal"].get<int>(), 0);
-  EXPECT_GT(rt["control_task"]["invalid_state"].get<int>(), 0);
+  // The NaN samples are withheld by the allocation thread (checked before the EKF is offered
+  // them): the NMPC never sees one (its last accepted sample goes stale instead).
+  EXPECT_GT(rt["state_input"]["withheld"].get<int>(), 0);
+  EXPECT_EQ(rt["control_task"]["invalid_state"].get<int>(), 0);
+  EXPECT_GT(rt["control_task"]["stale_state"].get<int>(), 0);
   EXPECT_EQ(rt["failsafe"]["final_mode"].get<std::string>(), "disarmed");  // after the hold timeout
+}
+
+// Largest |value| of the named log.csv columns over flight times [t0, t1].
+double max_abs_in_window(const fs::path& csv, const std::vector<std::string>& cols, double t0, double t1) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) head.push_back(c);
+  }
+  std::vector<std::size_t> idx;
+  std::size_t it = head.size();
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    if (head[i] == "t_s") it = i;
+    for (const auto& c : cols)
+      if (head[i] == c) idx.push_back(i);
+  }
+  EXPECT_EQ(idx.size(), cols.size()) << csv;
+  EXPECT_LT(it, head.size()) << csv;
+  double mx = 0.0;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
+    if (v.size() < head.size() || v[it] < t0 || v[it] > t1) continue;
+    for (std::size_t i : idx) mx = std::max(mx, std::abs(v[i]));
+  }
+  return mx;
+}
+
+// True if a host freeze (a wake-up spike of any thread) touched flight times [t0, t1].
+bool freeze_in(const json& rt, double t0, double t1) {
+  for (const char* name : {"alloc", "nmpc", "sim"})
+    for (const json& sp : rt["threads"][name]["latency_spikes"]) {
+      const double t = sp["t_s"].get<double>();
+      if (t <= t1 && t + sp["latency_ms"].get<double>() * 1e-3 + 0.1 >= t0) return true;
+    }
+  return false;
+}
+
+// Two samples off by 10 m at t = 3 s (a motion-capture glitch lasting one NMPC period).
+// With the EKF they are rejected by its gate and withheld: the NMPC's force rate in the
+// window [3, 3.2] s stays what the figure eight needs there (clean runs: 52-58 N/s; bound
+// 80). Negative control, same glitch without an observer: the NMPC takes the jumped sample as
+// x0 and drives the force rate towards its bound (nmpc.force_rate_max_B_N_s, 200 N/s;
+// measured 138-200 N/s, the solver stopping early in some runs; bound 120).
+struct JumpRun {
+  json rt;
+  double max_fdot{0.0};
+};
+JumpRun fly_with_jump(const std::string& name, const std::string& controller) {
+  JumpRun j;
+  for (int attempt = 0; attempt < 3; ++attempt) {  // a host freeze at the glitch says nothing
+    const fs::path d = fresh_dir(name);
+    const ProcResult r = fly(d, 4.0, {"--controller", controller, "--fault", "state-jump@3"});
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    j.rt = load(d / "runtime.json");
+    j.max_fdot = max_abs_in_window(d / "log.csv", {"dfx_N_s", "dfy_N_s", "dfz_N_s"}, 3.0, 3.2);
+    if (!freeze_in(j.rt, 2.9, 3.2)) return j;
+    std::printf("host freeze at the glitch (attempt %d): flying again\n", attempt + 1);
+  }
+  ADD_FAILURE() << "host freezes hit the glitch window in 3 attempts";
+  return j;
+}
+
+TEST(OmavFc, OutlierSamplesAreWithheldByTheEkfGateAndNeverReachTheNmpc) {
+  const JumpRun j = fly_with_jump("jump_gated", "nmpc-ekf");
+  EXPECT_GE(j.rt["state_input"]["withheld"].get<int>(), 2);
+  EXPECT_GE(j.rt["state_input"]["observer_rejected"].get<int>(), 2);
+  EXPECT_EQ(j.rt["failsafe"]["pd_ticks"].get<int>(), 0);
+  EXPECT_EQ(j.rt["failsafe"]["hover_hold_ticks"].get<int>(), 0);
+  EXPECT_LT(j.max_fdot, 80.0);
+}
+
+TEST(OmavFc, WithoutObserverTheOutlierReachesTheNmpc) {
+  const JumpRun j = fly_with_jump("jump_ungated", "nmpc");
+  EXPECT_EQ(j.rt["state_input"]["withheld"].get<int>(), 0);
+  EXPECT_GT(j.max_fdot, 120.0);
+  EXPECT_LE(j.max_fdot, 200.0 + 1e-6);  // never beyond the bound
 }
 
 // The actuator output fails from t = 2 s: failsafe after 10 errors, disarm after 200.

@@ -1,0 +1,116 @@
+// ControlTask (app/flight/control_task.hpp): the plan starts at the stamp of the state sample
+// it was computed from (ControllerInput::t_s is "time of the state sample"), the wrench
+// being applied is taken from the running trajectory at that time, prepare() is asked for
+// the next sample time, and unusable samples never reach the controller.
+#include "app/flight/control_task.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/reference/reference.hpp"
+
+namespace omav::flight {
+namespace {
+
+class RecordingController final : public WrenchController {
+ public:
+  ControllerStatus compute(const ControllerInput& in, WrenchTrajectory& out) noexcept override {
+    ++calls;
+    last = in;
+    out.t0_s = in.t_s;
+    out.w0 = in.w_applied;
+    out.wdot = Vec6::Constant(1.0);
+    out.segment_s = 0.05;
+    out.valid = true;
+    return ControllerStatus::kOk;
+  }
+  void prepare(double t_next_s) noexcept override { prepared_for = t_next_s; }
+  const char* name() const noexcept override { return "recording"; }
+  int calls{0};
+  ControllerInput last;
+  double prepared_for{std::nan("")};
+};
+
+class FixedState final : public hal::StateInput {
+ public:
+  bool read_latest(hal::StateMeasurement& out) noexcept override {
+    if (!has) return false;
+    out = m;
+    return true;
+  }
+  bool has{false};
+  hal::StateMeasurement m;
+};
+
+class HoverReference final : public Reference {
+ public:
+  ReferencePoint evaluate(double) const noexcept override { return ReferencePoint{}; }
+  const char* name() const noexcept override { return "hover"; }
+};
+
+ControlTaskParams params() {
+  ControlTaskParams p;
+  p.period_s = 0.01;
+  p.max_state_age_s = 0.03;
+  p.model.mass_kg = 4.5;
+  p.model.J_B_kg_m2 = Vec3(0.1, 0.1, 0.2).asDiagonal();
+  return p;
+}
+
+TEST(ControlTask, PlansFromTheSampleStampWithTheWrenchAppliedThen) {
+  RecordingController c;
+  HoverReference ref;
+  FixedState st;
+  ControlTask task(c, ref, st, params());
+  st.has = true;
+  st.m.valid = true;
+  st.m.stamp_ns = 2'000'000'000;  // 2.000 s
+  st.m.x.p_W_m = Vec3(0.1, 0.2, 0.3);
+  // The trajectory being applied: w(t) = w0 + 1·(t − 1.995 s) per component.
+  WrenchTrajectory traj;
+  traj.t0_s = 1.995;
+  traj.w0 = Wrench::from_stacked(Vec6::Constant(2.0));
+  traj.wdot = Vec6::Constant(1.0);
+  traj.segment_s = 0.05;
+  traj.valid = true;
+  // The tick runs 0.5 ms after the sample (omav_fc's NMPC phase).
+  const ControlTickResult r = task.step(2'000'500'000, Disturbance{}, traj);
+  ASSERT_TRUE(r.state_ok);
+  ASSERT_EQ(c.calls, 1);
+  EXPECT_DOUBLE_EQ(c.last.t_s, 2.0);
+  EXPECT_NEAR((c.last.w_applied.stacked() - Vec6::Constant(2.0 + 0.005)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(c.last.x.p_W_m, st.m.x.p_W_m);
+  EXPECT_DOUBLE_EQ(traj.t0_s, 2.0);           // the new plan starts at the sample's time
+  EXPECT_DOUBLE_EQ(c.prepared_for, 2.0 + 0.01);  // the next sample's time
+}
+
+TEST(ControlTask, StaleNonFiniteAndInvalidSamplesNeverReachTheController) {
+  RecordingController c;
+  HoverReference ref;
+  FixedState st;
+  ControlTask task(c, ref, st, params());
+  WrenchTrajectory traj;
+  EXPECT_FALSE(task.step(0, Disturbance{}, traj).state_ok);  // no sample yet
+  EXPECT_EQ(task.counters().no_state, 1u);
+
+  st.has = true;
+  st.m.valid = true;
+  st.m.stamp_ns = 1'000'000'000;
+  EXPECT_FALSE(task.step(1'031'000'000, Disturbance{}, traj).state_ok);  // 31 ms > 30 ms
+  EXPECT_EQ(task.counters().stale_state, 1u);
+  EXPECT_TRUE(task.step(1'029'000'000, Disturbance{}, traj).state_ok);   // 29 ms: fine
+  EXPECT_EQ(c.calls, 1);
+
+  st.m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(task.step(1'005'000'000, Disturbance{}, traj).state_ok);
+  st.m.x.p_W_m.x() = 0.0;
+  st.m.valid = false;
+  EXPECT_FALSE(task.step(1'005'000'000, Disturbance{}, traj).state_ok);
+  EXPECT_EQ(task.counters().invalid_state, 2u);
+  EXPECT_EQ(c.calls, 1);
+}
+
+}  // namespace
+}  // namespace omav::flight
