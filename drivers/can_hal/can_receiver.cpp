@@ -35,7 +35,7 @@ CanReceiver::Snapshot CanReceiver::snapshot() const noexcept {
   constexpr auto r = std::memory_order_relaxed;
   return Snapshot{frames_.load(r),  transfers_.load(r), crc_.load(r),  toggle_.load(r),
                   malformed_.load(r), missed_.load(r),  gaps_.load(r), telemetry_.malformed(),
-                  timeouts_.load(r)};
+                  timeouts_.load(r), interrupted_.load(r), duplicates_.load(r)};
 }
 
 void CanReceiver::loop() noexcept {
@@ -69,6 +69,8 @@ void CanReceiver::loop() noexcept {
         missed_.store(c.missed_start, r);
         gaps_.store(c.tid_gaps, r);
         timeouts_.store(c.timeouts, r);
+        interrupted_.store(c.interrupted, r);
+        duplicates_.store(c.duplicates, r);
         if (n < socketcan::SocketCan::kMaxBatch) break;  // drained: back to poll
       }
     }

@@ -8,6 +8,15 @@
 //   can_plant_emulator [--config FILE] [--iface vcan0] [--state-port 47800] [--duration S]
 //                      [--telemetry-hz 20] [--start X,Y,Z] [--silent-esc SLOT --fault-at S]
 //                      [--esc-errors SLOT] [--fifo PRIO] [--scenario NAME] [--wait-for-arm]
+//                      [--phase-us US] [--lead-us US]
+//
+// Timing (real time, CLOCK_MONOTONIC): one wake-up per state period (1/state_rate, 5 ms) on a
+// grid phased --phase-us (default: omav_fc's allocation phase from the config − --lead-us,
+// 1 ms, so a sample reaches omav_fc just before its allocation tick reads it). Each wake-up
+// steps the physics (1/physics_rate) up to the wake-up's grid time and sends the state of
+// that instant stamped with it; a received command acts from its kernel receive time (frame
+// stamp) on, as on a real ESC, not from the next wake-up. Telemetry goes out every
+// 1/--telemetry-hz of plant time, one sendmmsg per wake-up.
 //
 // --scenario NAME: start in the scenario reference's state at t = 0 (position, attitude,
 // velocity, rate — as omav_sim and omav_fc --hal sim start). --wait-for-arm: the plant is
@@ -32,6 +41,7 @@
 #include <string>
 
 #include "app/config/can_config.hpp"
+#include "app/config/runtime_config.hpp"
 #include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
@@ -92,6 +102,7 @@ int main(int argc, char** argv) {
   double duration = 0, telemetry_hz = 20, fault_at = 0;
   std::string scenario_name;
   bool wait_for_arm = false;
+  int phase_us = -1, lead_us = 1000;
   app.add_option("--config", config, "configuration file");
   app.add_option("--iface", iface, "CAN interface");
   app.add_option("--state-port", port, "UDP port of omav_fc's state input on 127.0.0.1")->check(CLI::Range(1, 65535));
@@ -106,6 +117,11 @@ int main(int argc, char** argv) {
   app.add_option("--servo-node-base", servo_node_base)->check(CLI::Range(1, 100));
   app.add_option("--scenario", scenario_name, "start in this scenario's reference state at t=0 (overrides --start)");
   app.add_flag("--wait-for-arm", wait_for_arm, "plant frozen until the first non-zero RawCommand");
+  app.add_option("--phase-us", phase_us,
+                 "wake-up phase on the CLOCK_MONOTONIC grid of state periods (default: the config's "
+                 "runtime allocation phase − --lead-us)");
+  app.add_option("--lead-us", lead_us, "how long before omav_fc's allocation tick a state sample is sent")
+      ->check(CLI::Range(0, 100000));
   CLI11_PARSE(app, argc, argv);
 
   omav::config::CanConfig cc;
@@ -116,6 +132,8 @@ int main(int argc, char** argv) {
     const auto vehicle = omav::config::parse_vehicle(root);
     pp = omav::config::parse_sim(root, vehicle, true);
     cc = omav::config::parse_can(root);
+    if (phase_us < 0)
+      phase_us = static_cast<int>(omav::config::parse_runtime(root).allocation.phase_ns / 1000) - lead_us;
     if (!scenario_name.empty()) {
       const omav::config::Scenario sc = omav::config::parse_scenario(root, scenario_name);
       const omav::ReferencePoint r0 = sc.reference->evaluate(0.0);
@@ -176,18 +194,70 @@ int main(int argc, char** argv) {
   const auto step_ns = static_cast<std::int64_t>(1e9 / pp.physics_rate_hz);
   const auto state_every = std::max<long>(1, std::lround(pp.physics_rate_hz / pp.state_rate_hz));
   const auto telem_every = std::max<long>(1, std::lround(pp.physics_rate_hz / telemetry_hz));
-  std::uint64_t raw_rx = 0, arr_rx = 0, bad_payload = 0, foreign = 0, states = 0;
+  const std::int64_t period_ns = step_ns * state_every;
+  std::uint64_t raw_rx = 0, arr_rx = 0, bad_payload = 0, foreign = 0, states = 0, late_commands = 0,
+                pending_overflow = 0, plant_jumps = 0;
   std::uint32_t seq = 0, injected_errors = 0;
   bool released = !wait_for_arm;
   long release_k = 0;
+  // Commands take effect at their kernel receive time (frame stamp, CLOCK_MONOTONIC) — as
+  // an ESC or servo acts when a command arrives — not at this loop's next wake-up: each
+  // completed command transfer queues a snapshot of the whole command with its time, and the
+  // physics steps (1/physics_rate) apply the snapshots due at each step's start.
+  struct Timed {
+    std::int64_t at_ns;
+    omav::hal::ActuatorCommand cmd;
+  };
+  std::array<Timed, 64> pending{};
+  std::size_t pend_head = 0, pend_n = 0;
+  // esc.Status per ESC and actuator.Status per servo, queued for this wake-up's sendmmsg.
+  auto publish_telemetry = [&](bool faulting) {
+    std::uint8_t buf[dc::kMaxPayloadBytes];
+    for (int r = 0; r < p.n_rotors; ++r) {
+      const auto i = static_cast<std::size_t>(r);
+      const int slot = p.esc_index[i];
+      if (faulting && slot == silent_esc) continue;
+      if (faulting && slot == esc_errors) ++injected_errors;
+      dc::EscStatus st;
+      const double w = plant.rotor_speed_rad_s()[i];
+      st.error_count = slot == esc_errors ? injected_errors : 0;
+      st.voltage_V = 16.0f;
+      st.current_A = static_cast<float>(2e-5 * w * w);
+      st.temperature_K = 310.0f;
+      st.rpm = static_cast<std::int32_t>(std::lround(w * 60.0 / (2 * M_PI))) * p.direction[i];
+      st.power_rating_pct = static_cast<std::uint8_t>(std::min(100.0, 100.0 * w / p.speed_max_rad_s));
+      st.esc_index = static_cast<std::uint8_t>(slot);
+      pub.publish(dc::kEscStatus, static_cast<std::uint8_t>(esc_node_base + slot), buf, dc::encode(st, buf, sizeof buf));
+    }
+    for (int u = 0; u < p.n_servos; ++u) {
+      const auto i = static_cast<std::size_t>(u);
+      dc::ActuatorStatus st;
+      st.actuator_id = static_cast<std::uint8_t>(p.actuator_id[i]);
+      st.position = static_cast<float>(p.servo_sign[i] * plant.tilt_rad()[i] + p.servo_offset_rad[i]);
+      st.speed = static_cast<float>(p.servo_sign[i] * plant.tilt_rate_rad_s()[i]);
+      st.force = 0.0f;
+      st.power_rating_pct = 127;
+      pub.publish(dc::kActuatorStatus, static_cast<std::uint8_t>(servo_node_base + u), buf, dc::encode(st, buf, sizeof buf));
+    }
+  };
   const std::int64_t t0 = mono_ns();
-  std::int64_t next = t0;
-  // One wake-up per state period (200 Hz): drain the bus, step the physics
-  // physics_rate/state_rate times, send the state; telemetry every telem_every steps. Few
-  // syscalls per wake-up matter under User-Mode Linux, where each one is a host round trip.
-  for (long k = 0;;) {
-    const double t = static_cast<double>(k) / pp.physics_rate_hz;
-    if (duration > 0 && t >= duration) break;
+  // The plant's time on CLOCK_MONOTONIC: the state it holds is the state at plant_ns. Until
+  // released (--wait-for-arm) the plant is frozen and plant_ns follows the wake-ups.
+  // Wake-ups on a grid of state periods, phased (--phase-us) so that each state sample reaches
+  // omav_fc shortly before its allocation tick reads it: (allocation phase − lead) mod period
+  // on CLOCK_MONOTONIC, where omav_fc's ticks lie (its time base starts on a 10 ms boundary).
+  const std::int64_t phase_ns =
+      ((static_cast<std::int64_t>(phase_us) * 1000 % period_ns) + period_ns) % period_ns;
+  std::int64_t next = (t0 / period_ns + 1) * period_ns + phase_ns;
+  std::int64_t plant_ns = next;
+  long k = 0;  // physics steps taken
+  // Per wake-up (200 Hz): drain the bus (recvmmsg batches), step the physics from plant_ns up
+  // to this wake-up's scheduled time applying each command at its receive time, send the
+  // state of that instant stamped with it, telemetry every telem_every steps (one sendmmsg).
+  // Few syscalls per wake-up matter under User-Mode Linux, where each one is a host round
+  // trip. A wake-up more than 200 ms late (the guest not scheduled) jumps the plant's time.
+  for (;;) {
+    if (duration > 0 && static_cast<double>(next - t0) * 1e-9 >= duration) break;
     if (g_stop != 0) break;
     // 1. Commands: one recvmmsg per batch of frames.
     std::size_t n_rx = 0;
@@ -225,9 +295,10 @@ int main(int argc, char** argv) {
                                                  (p.raw_max - p.raw_min);
         }
         cmd.armed = any;
-        if (any && !released) {
+        if (any && !released) {  // take-off: the plant starts at this command's arrival
           released = true;
           release_k = k;
+          plant_ns = f.stamp_ns;
         }
       } else if (tr.type->id == dc::kActuatorArrayCommand.id) {
         dc::ArrayCommand m;
@@ -244,68 +315,71 @@ int main(int argc, char** argv) {
               cmd.tilt_rad[i] = (static_cast<double>(c.command_value) - p.servo_offset_rad[i]) * p.servo_sign[i];
           }
         }
+      } else {
+        continue;
       }
-      plant.set_command(cmd);
+      if (!released) {
+        plant.set_command(cmd);
+        continue;
+      }
+      if (f.stamp_ns < plant_ns) ++late_commands;  // arrived before the plant's time: next step
+      if (pend_n == pending.size()) {  // full (a stall): the oldest snapshot is superseded
+        ++pending_overflow;
+        pend_head = (pend_head + 1) % pending.size();
+        --pend_n;
+      }
+      pending[(pend_head + pend_n) % pending.size()] = Timed{f.stamp_ns, cmd};
+      ++pend_n;
     }
-    // 2. Physics, with telemetry at its own rate.
-    for (long j = 0; j < state_every; ++j, ++k) {
-    if (released) plant.step();
-    if (k % telem_every == 0) {
-      std::uint8_t buf[dc::kMaxPayloadBytes];
-      // --fault-at counts from take-off with --wait-for-arm (flight time), else from start.
-      const bool faulting = released && static_cast<double>(k - release_k) / pp.physics_rate_hz >= fault_at;
-      for (int r = 0; r < p.n_rotors; ++r) {
-        const auto i = static_cast<std::size_t>(r);
-        const int slot = p.esc_index[i];
-        if (faulting && slot == silent_esc) continue;
-        if (faulting && slot == esc_errors) ++injected_errors;
-        dc::EscStatus s;
-        const double w = plant.rotor_speed_rad_s()[i];
-        s.error_count = slot == esc_errors ? injected_errors : 0;
-        s.voltage_V = 16.0f;
-        s.current_A = static_cast<float>(2e-5 * w * w);
-        s.temperature_K = 310.0f;
-        s.rpm = static_cast<std::int32_t>(std::lround(w * 60.0 / (2 * M_PI))) * p.direction[i];
-        s.power_rating_pct = static_cast<std::uint8_t>(std::min(100.0, 100.0 * w / p.speed_max_rad_s));
-        s.esc_index = static_cast<std::uint8_t>(slot);
-        pub.publish(dc::kEscStatus, static_cast<std::uint8_t>(esc_node_base + slot), buf, dc::encode(s, buf, sizeof buf));
-      }
-      for (int u = 0; u < p.n_servos; ++u) {
-        const auto i = static_cast<std::size_t>(u);
-        dc::ActuatorStatus s;
-        s.actuator_id = static_cast<std::uint8_t>(p.actuator_id[i]);
-        s.position = static_cast<float>(p.servo_sign[i] * plant.tilt_rad()[i] + p.servo_offset_rad[i]);
-        s.speed = static_cast<float>(p.servo_sign[i] * plant.tilt_rate_rad_s()[i]);
-        s.force = 0.0f;
-        s.power_rating_pct = 127;
-        pub.publish(dc::kActuatorStatus, static_cast<std::uint8_t>(servo_node_base + u), buf, dc::encode(s, buf, sizeof buf));
+    // 2. Physics up to this wake-up's scheduled time, with telemetry at its own rate.
+    if (!released) {
+      plant_ns = next;
+    } else {
+      if (next - plant_ns > 200'000'000) {  // the guest was not scheduled: do not replay it
+        ++plant_jumps;
+        plant_ns = next - period_ns;
       }
     }
+    while (released ? plant_ns + step_ns <= next : false) {
+      while (pend_n > 0 && pending[pend_head].at_ns <= plant_ns) {
+        plant.set_command(pending[pend_head].cmd);
+        pend_head = (pend_head + 1) % pending.size();
+        --pend_n;
+      }
+      plant.step();
+      plant_ns += step_ns;
+      ++k;
+      if (k % telem_every == 0)  // --fault-at counts from take-off with --wait-for-arm
+        publish_telemetry(static_cast<double>(k - release_k) / pp.physics_rate_hz >= fault_at);
     }
+    // Before take-off (plant frozen) the ESCs and servos report at the same rate.
+    if (!released && (seq % static_cast<std::uint32_t>(std::max<long>(1, telem_every / state_every))) == 0)
+      publish_telemetry(false);
     pub.flush();  // this wake-up's telemetry: one sendmmsg
-    // 3. State to omav_fc. Its stamp is also "now" for the sleep below (one clock read per
-    // wake-up: under User-Mode Linux every clock_gettime is a syscall).
-    const std::int64_t now = mono_ns();
+    // 3. State to omav_fc: the state at plant_ns, stamped with it.
     {
       omav::hal::StateMeasurement m = plant.measure();
-      m.stamp_ns = now;
+      m.stamp_ns = plant_ns;
       m.seq = ++seq;
       if (state_out.send(m)) ++states;
     }
-    if (seq % 200 == 0) can.service();
-    // 4. Real time.
-    next += step_ns * state_every;
+    if (seq % 20 == 0) can.service();  // link check at 10 Hz (two ioctls): a flap heals fast
+    // 4. Real time: sleep to the next grid point (one clock read per wake-up: under
+    // User-Mode Linux every clock_gettime is a syscall).
+    next += period_ns;
+    const std::int64_t now = mono_ns();
     if (next > now) {
       timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-    } else if (now - next > 100'000'000) {
-      next = now;  // more than 100 ms behind: do not try to catch up
+    } else {
+      next += (now - next) / period_ns * period_ns;  // late: the latest grid point not after now
     }
   }
   const auto& c = rx.counters();
   const auto& x = plant.state();
   std::printf("emulator: wall_s=%.2f plant_s=%.2f ", static_cast<double>(mono_ns() - t0) * 1e-9, plant.time_s());
   std::printf("emulator: kernel_drops=%llu rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
+              "late_commands=%llu pending_overflow=%llu plant_jumps=%llu phase_us=%d "
               "telemetry_frames=%llu telemetry_dropped=%llu telemetry_transfers=%llu telemetry_batches=%llu rx_batches=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
               "final_p_W=%.3f,%.3f,%.3f\n",
               static_cast<unsigned long long>(can.counters().rx_kernel_drops.load()),
@@ -313,7 +387,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(can.counters().rx_errors.load()),
               static_cast<unsigned long long>(raw_rx), static_cast<unsigned long long>(arr_rx),
               static_cast<unsigned long long>(bad_payload), static_cast<unsigned long long>(foreign),
-              static_cast<unsigned long long>(states), static_cast<unsigned long long>(pub.frames),
+              static_cast<unsigned long long>(states), static_cast<unsigned long long>(late_commands),
+              static_cast<unsigned long long>(pending_overflow), static_cast<unsigned long long>(plant_jumps), phase_us,
+              static_cast<unsigned long long>(pub.frames),
               static_cast<unsigned long long>(pub.dropped), static_cast<unsigned long long>(pub.transfers),
               static_cast<unsigned long long>(pub.batches), static_cast<unsigned long long>(rx_batches),
               static_cast<unsigned long long>(c.crc_errors),

@@ -14,9 +14,20 @@
 #   MODE link-flap  : vcan0 down for DOWN_S s at FAULT_AT s of flight, then up: the allocation
 #                     loop keeps its rate, the send errors and the link-down event are counted,
 #                     the socket reopens, commands reach the emulator again after the flap.
-# Environment: HIL_NOISE (off: fly zeroes sim.noise in both runs; on), SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
+#   MODE flood      : from FAULT_AT s of flight until 2 s before the end, can-utils cangen floods
+#                     the bus with random 29-bit frames (FLOOD_HZ, 500/s) and with random frames
+#                     under esc.Status's id from node 120 (TARGET_HZ, 100/s; they pass omav_fc's
+#                     receive filter): rate kept, tracking kept (no failsafe, RMSE within
+#                     FAULT_RMSE_TOL of omav_sim's), the garbage counted by the reassembler.
+#   MODE malformed  : from FAULT_AT s of flight, canplayer injects ROUNDS rounds (0.4 s apart) of
+#                     hand-made esc.Status transfers from node 120: a bad CRC, a toggle error, a
+#                     missing end frame, a truncated payload; each is counted as such, tracking
+#                     and rate kept, no failsafe.
+# Environment: HIL_NOISE (off: fly/flood/malformed zero sim.noise in both runs; on), SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
 # FAULT_AT (SECONDS/2), DOWN_S (0.3), RMSE_TOL (0.20), STATE_PORT (47811); FC_WRAP / EMU_WRAP: a
-# command prefix for omav_fc / the emulator inside the guest (e.g. "strace -c -f -o FILE").
+# command prefix for omav_fc / the emulator inside the guest (e.g. "strace -c -f -o FILE");
+# FLOOD_HZ (500), TARGET_HZ (100), ROUNDS (10), FAULT_RMSE_TOL (0.5), OMAV_CAN (the omav_can
+# binary, default next to omav_fc's build folder; malformed builds its frames with it).
 set -u
 MODE=$1; FC=$2; EMU=$3; SIM=$4; CFG0=$5; SECS=${6:-15}
 OUT=${7:-$(mktemp -d /tmp/hil_closed_loop.XXXXXX)}
@@ -41,18 +52,37 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
     > "$OUT/emulator.txt" 2>&1 &
   EPID=$!
   sleep 0.3
+  # omav_fc arms ~0.3-1 s after start; faults are timed from its "armed" line.
+  wait_armed() { while ! grep -q "armed and tracking" "$OUT/fc.txt" 2>/dev/null; do sleep 0.05; done; }
+  FPID=""
   if [ "$MODE" = link-flap ]; then
-    # omav_fc arms ~0.3-1 s after start; the flap is timed from its "armed" line.
-    ( while ! grep -q "armed and tracking" "$OUT/fc.txt" 2>/dev/null; do sleep 0.05; done
+    ( wait_armed
       sleep "$FAULT_AT"; ip link set vcan0 down; echo "flap: down at $(cat /proc/uptime)"
       sleep "$DOWN_S"; ip link set vcan0 up; echo "flap: up at $(cat /proc/uptime)" ) > "$OUT/flap.txt" 2>&1 &
+    FPID=$!
+  elif [ "$MODE" = flood ]; then
+    ( wait_armed; sleep "$FAULT_AT"
+      st=/sys/class/net/vcan0/statistics/tx_packets; tx0=$(cat $st)
+      # -i: keep going on ENOBUFS; -n: exactly this many frames (unless refused).
+      cangen vcan0 -e -L 8 -g "$FLOOD_GAP_MS" -n "$FLOOD_N" -i & G1=$!
+      # Random length too: cangen's random data leaves bit 7 of bytes 3 and 7 clear, so with a
+      # fixed 8-byte length every tail byte would say "continuation".
+      cangen vcan0 -e -I 10040A78 -D r -L r -g "$TARGET_GAP_MS" -n "$TARGET_N" -i & G2=$!
+      wait $G1; r1=$?; wait $G2; r2=$?
+      echo "flood: random_n=$FLOOD_N random_rc=$r1 targeted_n=$TARGET_N targeted_rc=$r2 bus_tx_delta=$(( $(cat $st) - tx0 )) end_at=$(cat /proc/uptime)"
+    ) > "$OUT/fault.txt" 2>&1 &
+    FPID=$!
+  elif [ "$MODE" = malformed ]; then
+    ( wait_armed; sleep "$FAULT_AT"
+      canplayer -I "$OUT/inject.log"; echo "malformed: canplayer_rc=$? end_at=$(cat /proc/uptime)"
+    ) > "$OUT/fault.txt" 2>&1 &
     FPID=$!
   fi
   ${FC_WRAP:-} "$FC" --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
     --duration "$SECS" --out "$OUT/fc" > "$OUT/fc.txt" 2>&1
   FRC=$?
   kill "$EPID" 2>/dev/null; wait "$EPID" 2>/dev/null
-  [ "$MODE" = link-flap ] && wait "$FPID"
+  [ -n "$FPID" ] && wait "$FPID"
   echo "omav_fc exit $FRC"
   exit $FRC
 fi
@@ -60,17 +90,69 @@ fi
 # ---- host side ------------------------------------------------------------------------------
 CFG="$OUT/omav.yaml"
 TIMEOUT_S=$(echo "$TELEM_HZ" | awk '{print 3.5/$1}')
-sed -e "s/^\(    esc_timeout_s:\).*/\1 $TIMEOUT_S/" -e "s/^\(    servo_timeout_s:\).*/\1 $TIMEOUT_S/" "$CFG0" > "$CFG"
+# The guest's host-side stalls: the User-Mode Linux guest is one host process, and on the
+# shared 2-core host it is sometimes not scheduled for 30-40 ms (both omav_fc threads show the
+# same wake latency then); with the shipped 3 periods (30 ms) a single such stall enters the
+# state_stale failsafe. The HIL config copy allows STALE_PERIODS (default 15 = 150 ms, as
+# nmpc_bad_cycles allows for the VM's core freezes); the failsafe itself is unit-tested.
+STALE_PERIODS=${STALE_PERIODS:-15}
+sed -e "s/^\(    esc_timeout_s:\).*/\1 $TIMEOUT_S/" -e "s/^\(    servo_timeout_s:\).*/\1 $TIMEOUT_S/" \
+    -e "s/^\(    stale_state_periods:\) *[0-9]*/\1 $STALE_PERIODS/" "$CFG0" > "$CFG"
+grep -q "^    stale_state_periods: $STALE_PERIODS" "$CFG" || { echo "FAIL: stale_state_periods not set in $CFG"; exit 1; }
 # fly: sensor noise off (sim.noise) in both runs. omav_fc --hal can logs the received state
 # samples (it has no truth) while omav_sim logs the truth, so with the configured noise
 # (2 mm/axis) omav_fc's position RMSE would carry ~3.5 mm of noise on top of omav_sim's ~4 mm.
-if [ "$MODE" = fly ] && [ "${HIL_NOISE:-off}" = off ]; then
+case $MODE in fly|flood|malformed) TRACK=1 ;; *) TRACK=0 ;; esac
+if [ $TRACK = 1 ] && [ "${HIL_NOISE:-off}" = off ]; then
   awk '/^  noise:/ {n=1; print; next} n && /^(  [^ ]|[^ ])/ {n=0}
        n { sub(/:.*/, ": 0.0") } { print }' "$CFG" > "$CFG.tmp" && mv "$CFG.tmp" "$CFG"
 fi
-export CFG
+FLOOD_HZ=${FLOOD_HZ:-500}; TARGET_HZ=${TARGET_HZ:-100}; ROUNDS=${ROUNDS:-10}
+# The flood runs from FAULT_AT s of flight until 2 s before the end.
+FLOOD_S=$(echo "$SECS $FAULT_AT" | awk '{d = $1 - $2 - 2; print (d < 1 ? 1 : d)}')
+FLOOD_GAP_MS=$(echo "$FLOOD_HZ" | awk '{print 1000/$1}'); TARGET_GAP_MS=$(echo "$TARGET_HZ" | awk '{print 1000/$1}')
+FLOOD_N=$(echo "$FLOOD_S $FLOOD_HZ" | awk '{printf "%d", $1*$2}'); TARGET_N=$(echo "$FLOOD_S $TARGET_HZ" | awk '{printf "%d", $1*$2}')
+export CFG FLOOD_GAP_MS TARGET_GAP_MS FLOOD_N TARGET_N
 
-if [ "$MODE" = fly ]; then
+if [ "$MODE" = malformed ]; then
+  # Hand-made faulty esc.Status transfers from node 120 (not an ESC node; esc index 3), built
+  # from a valid 3-frame transfer of `omav_can encode` and broken by hand, in canplayer's
+  # (candump -L) format: per round, 10 ms apart, 0.4 s between rounds:
+  #   bad CRC     : the first frame's CRC low byte inverted       -> crc_errors      +1
+  #   toggle error: the second frame's toggle bit cleared          -> toggle_errors   +1
+  #                 (its third frame then has no transfer)          -> missed_start    +1
+  #   missing end : the first two frames only, then a new start     -> interrupted     +1
+  #   truncated   : a single-frame esc.Status of 2 payload bytes    -> telemetry malformed +1
+  CANTOOL=${OMAV_CAN:-$(dirname "$FC")/../omav_can/omav_can}
+  HEX='function hex(h,  v, i) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789ABCDEF", toupper(substr(h, i, 1))) - 1; return v } '
+
+  : > "$OUT/inject.log"
+  r=0
+  while [ $r -lt "$ROUNDS" ]; do
+    for k in 0 1 2 3; do
+      tid=$(( (4 * r + k) % 32 ))
+      "$CANTOOL" encode esc-status --node 120 --tid $tid error_count=0 voltage=16 current=1 temperature=300 \
+        rpm=1000 power=50 index=3 > "$OUT/xfer.$k" || { echo "FAIL: $CANTOOL encode"; exit 1; }
+      [ "$(wc -l < "$OUT/xfer.$k")" = 3 ] || { echo "FAIL: esc.Status is not 3 frames"; cat "$OUT/xfer.$k"; exit 1; }
+    done
+    t=$(echo "$r" | awk '{printf "%.3f", 100 + 0.4 * $1}')
+    {
+      sed -n 1p "$OUT/xfer.0" | awk -F'#' "$HEX"'{printf "%s#%02X%s\n", $1, 255 - hex(substr($2, 1, 2)), substr($2, 3)}'
+      sed -n 2,3p "$OUT/xfer.0"
+      sed -n 1p "$OUT/xfer.1"
+      sed -n 2p "$OUT/xfer.1" | awk -F'#' "$HEX"'{t = hex(substr($2, 15, 2)); if (int(t / 32) % 2 == 1) t -= 32
+                                               printf "%s#%s%02X\n", $1, substr($2, 1, 14), t}'
+      sed -n 3p "$OUT/xfer.1"
+      sed -n 1,2p "$OUT/xfer.2"
+      tid=$(( (4 * r + 3) % 32 )); printf '10040A78#0102%02X\n' $(( 0xC0 + tid ))
+    } | awk -v t0="$t" '{printf "(%.6f) vcan0 %s\n", t0 + 0.01 * (NR - 1), $0}' >> "$OUT/inject.log"
+    r=$((r + 1))
+  done
+  rm -f "$OUT"/xfer.*
+  echo "rounds=$ROUNDS" > "$OUT/inject.txt"
+fi
+
+if [ $TRACK = 1 ]; then
   "$SIM" --config "$CFG" --scenario "$SCENARIO" --duration "$SECS" --out "$OUT/sim" > "$OUT/sim.txt" 2>&1 ||
     { echo "FAIL: omav_sim"; cat "$OUT/sim.txt"; exit 1; }
 fi

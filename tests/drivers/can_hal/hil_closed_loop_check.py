@@ -2,7 +2,7 @@
 """Assertions of tests/drivers/can_hal/hil_closed_loop.sh on the files the flight wrote.
 Usage: hil_closed_loop_check.py MODE OUTDIR SECONDS RMSE_TOL FAULT_AT VCAN_RC
 Prints the measured figures, exits 1 on any failed check."""
-import json, math, re, sys
+import json, math, os, re, sys
 
 mode, out, secs, tol, fault_at, vrc = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), int(sys.argv[6])
 fails = []
@@ -56,16 +56,63 @@ check(fs["nonfinite_commands_to_hal"] == 0, "no non-finite command reached the C
 writes = can.get("writes", 0)
 raw = int(emu.get("raw_commands", "0"))
 
-if mode == "fly":
+print("measured: alloc compute p50=%s p99=%s us, wake p50=%s p99=%s us; rx crc=%s toggle=%s malformed=%s missed_start=%s "
+      "interrupted=%s timeouts=%s duplicates=%s telemetry_malformed=%s reassembler_frames=%s" %
+      (alloc["compute_us"].get("p50"), alloc["compute_us"].get("p99"), alloc["wake_latency_us"].get("p50"),
+       alloc["wake_latency_us"].get("p99"), can.get("rx_crc_errors"), can.get("rx_toggle_errors"), can.get("rx_malformed"),
+       can.get("rx_missed_start"), can.get("rx_interrupted"), can.get("rx_timeouts"), can.get("rx_duplicates"),
+       can.get("rx_telemetry_malformed"), can.get("rx_reassembler_frames")))
+
+
+def tracking(tol_used):
     sim = load(out + "/sim/metrics.json")
     r_fc, r_sim = rmse3(met), rmse3(sim)
     print("measured: position RMSE omav_fc --hal can %.4f m, omav_sim %.4f m, ratio %.3f (per axis fc %s sim %s)" %
           (r_fc, r_sim, r_fc / r_sim, met["position_rmse_m"], sim["position_rmse_m"]))
     check(abs(flight_s - secs) < 1.0, "flew the whole %.0f s (%.2f s)" % (secs, flight_s))
-    check(r_fc <= (1.0 + tol) * r_sim, "position RMSE %.4f m within %.0f %% of omav_sim's %.4f m" % (r_fc, 100 * tol, r_sim))
+    check(r_fc <= (1.0 + tol_used) * r_sim, "position RMSE %.4f m within %.0f %% of omav_sim's %.4f m" % (r_fc, 100 * tol_used, r_sim))
     check(rate_hz > 190.0, "allocation loop kept ~200 Hz (%.1f Hz)" % rate_hz)
     check("-> failsafe" not in fc_txt and fs["pd_ticks"] == 0, "no failsafe during the flight (pd_ticks %s)" % fs["pd_ticks"])
     check(raw >= 0.95 * writes, "emulator decoded >= 95 %% of the RawCommands (%d of %d writes)" % (raw, writes))
+    check(can.get("escs_silent", 1) == 0 and can.get("health_ok") is True,
+          "actuator health ok at the end (escs_silent=%s health_ok=%s)" % (can.get("escs_silent"), can.get("health_ok")))
+
+
+def fault_line():
+    try:
+        txt = open(out + "/fault.txt").read()
+    except OSError as e:
+        check(False, "fault injector output: %s" % e)
+        return {}
+    print("measured: " + txt.strip().replace("\n", " | "))
+    return dict(re.findall(r"(\w+)=([-\w.]+)", txt))
+
+
+if mode == "fly":
+    tracking(tol)
+elif mode == "flood":
+    ftol = float(os.environ.get("FAULT_RMSE_TOL", "0.5"))
+    tracking(ftol)
+    f = fault_line()
+    rn, tn = int(f.get("random_n", "0")), int(f.get("targeted_n", "0"))
+    check(f.get("random_rc") == "0" and f.get("targeted_rc") == "0" and rn > 0 and tn > 0,
+          "cangen floods ran to their counts (random %d rc %s, targeted %d rc %s)" % (rn, f.get("random_rc"), tn, f.get("targeted_rc")))
+    check(int(f.get("bus_tx_delta", "0")) >= rn + tn, "the flood was on the bus (%s frames sent on vcan0 meanwhile >= %d)" %
+          (f.get("bus_tx_delta"), rn + tn))
+    garbage = sum(int(can.get(k, 0)) for k in ("rx_crc_errors", "rx_toggle_errors", "rx_malformed", "rx_missed_start",
+                                               "rx_interrupted", "rx_timeouts", "rx_duplicates", "rx_telemetry_malformed"))
+    check(garbage >= 0.9 * tn, "the random esc.Status-id frames were counted as faulty by omav_fc's reassembler "
+          "(%d fault counts for %d frames)" % (garbage, tn))
+elif mode == "malformed":
+    ftol = float(os.environ.get("FAULT_RMSE_TOL", "0.5"))
+    tracking(ftol)
+    f = fault_line()
+    rounds = int(open(out + "/inject.txt").read().split("=")[1])
+    check(f.get("canplayer_rc") == "0", "canplayer replayed the injected frames (rc %s)" % f.get("canplayer_rc"))
+    for key, what in (("rx_crc_errors", "bad CRC"), ("rx_toggle_errors", "toggle error"),
+                      ("rx_missed_start", "frame after the toggle error"), ("rx_interrupted", "missing end"),
+                      ("rx_telemetry_malformed", "truncated payload")):
+        check(int(can.get(key, -1)) == rounds, "%s counted once per round: %s == %d (%s)" % (what, key, rounds, can.get(key)))
 elif mode == "esc-silent":
     m = re.search(r"t=([\d.]+) s mode tracking -> failsafe \(reason actuator_error\)", fc_txt)
     arm = re.search(r"armed and tracking at t=([\d.]+) s", fc_txt)
