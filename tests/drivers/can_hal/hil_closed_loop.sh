@@ -88,6 +88,9 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
 fi
 
 # ---- host side ------------------------------------------------------------------------------
+# Nothing from an earlier run may be checked: the outputs are removed first.
+rm -rf "$OUT/fc" "$OUT/sim" "$OUT/fc.txt" "$OUT/emulator.txt" "$OUT/sim.txt" "$OUT/fault.txt" "$OUT/flap.txt" \
+       "$OUT/inject.log" "$OUT/inject.txt"
 CFG="$OUT/omav.yaml"
 TIMEOUT_S=$(echo "$TELEM_HZ" | awk '{print 3.5/$1}')
 # The guest's host-side stalls: the User-Mode Linux guest is one host process, and on the

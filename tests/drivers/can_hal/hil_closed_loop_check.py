@@ -126,6 +126,9 @@ elif mode == "esc-silent":
     check(fs["output_errors"] >= 10, "output errors counted by the runtime (%s)" % fs["output_errors"])
 elif mode == "link-flap":
     check(can.get("link_down_events", 0) >= 1, "link-down event counted (%s)" % can.get("link_down_events"))
+    # Down for > 10 ticks: the write errors must enter the actuator failsafe (and PD flies on).
+    check(re.search(r"mode tracking -> failsafe \(reason actuator_error\)", fc_txt) is not None,
+          "write errors while down entered the actuator failsafe")
     check(can.get("reopens", 0) >= 1, "socket reopened after the link came up (%s)" % can.get("reopens"))
     check(can.get("tx_dropped_down", 0) + can.get("tx_errors", 0) > 0, "send errors while down counted")
     check(fs["output_errors"] > 0, "output errors counted by the runtime (%s)" % fs["output_errors"])

@@ -46,54 +46,52 @@ add_test(NAME drivers_can_fc_missing_iface
          COMMAND sh -c "out=$($<TARGET_FILE:omav_fc> --hal can --iface omavnocan0 --no-rt --duration 1 --out ${CMAKE_CURRENT_BINARY_DIR}/can_fc_missing 2>&1); rc=$?; echo \"$out rc=$rc\"; [ $rc = 1 ] && echo \"$out\" | grep -q \"CAN interface 'omavnocan0' does not exist\"")
 
 # HIL (b)/(c) closed loop: tests/drivers/can_hal/hil_closed_loop.sh flies `omav_fc --hal can`
-# against can_plant_emulator on vcan0 (through tools/vcan-run): fly (figure eight 15 s, position
-# RMSE within 20 % of omav_sim's, ~200 Hz kept, no failsafe), esc-silent (ESC 3 stops
-# reporting mid-flight → failsafe reason actuator_error), link-flap (vcan0 down 0.3 s mid-
-# flight → rate kept, errors and the link-down event counted, socket reopened, still flying).
-# NOT registered by default: inside User-Mode Linux on the project's loaded 2-core host
-# (load average 2.3-5 from the other builds) the single guest CPU cannot carry omav_fc's 200 Hz
-# loop with 8 CAN frames per tick plus the emulator. Measured 2026-12-12, 15 s figure eight,
-# TELEM_HZ=5 (esc/actuator Status per device; health timeouts 0.7 s):
-#   emulator FIFO 85 (above the sender, default): alloc loop 72-95 Hz achieved (1146-1463
-#     cycles in 15 s; wake latency p99 33-65 ms; alloc compute p50 1.0-6.9 ms incl. the 8
-#     writes), NMPC failsafe (nmpc_unhealthy) after 0.7-1.2 s, PD flies the rest: position
-#     RMSE 0.118-0.121 m vs omav_sim's 0.0042 m (ratio ~28), one run lost the vehicle
-#     (3.8 m); the bus lost nothing (emulator decoded 856/858 .. 1146/1146 RawCommands and
-#     ArrayCommands, 0 kernel drops, 0 CRC/toggle errors);
-#   same with sensor noise off (the script's fly default since; omav_sim 0.0034 m) at load
-#     4.2: alloc 45 Hz (wake p99 95 ms), NMPC failsafe at 0.65 s, vehicle lost (8.2 m RMSE),
-#     failsafe disarm at 6.8 s;
-#   emulator FIFO 80 (equal): 85 Hz, same failsafe, RMSE 0.1185 m;
-#   emulator FIFO 70 (below): alloc ~190 Hz (wake p99 4.7 ms) but the emulator starves
-#     (279 state samples in 15 s instead of 3000): arming refused, no flight.
-# esc-silent (ESC 3 silent 0.2 s after take-off, 10 Hz telemetry, 6 s): passed 2 of 4 runs
-# (failsafe reason actuator_error 0.699/0.705 s after take-off, escs_silent=1, 209-215 write
-# errors, disarm after 200 consecutive errors at 65-67 Hz); in the other two the NMPC failsafe
-# (UML stalls) came first. link-flap passed every check but the rate (link-down/reopen counted, 345 frames dropped
-# while down, 189 write errors, PD kept flying, max position error 0.26 m; a repeat at load 4.7: telemetry gaps faulted the
-# health, actuator_error failsafe at 3.75 s and disarm at 5.85 s, before the flap); esc-silent could
-# not isolate a fault injected at 7.5 s (telemetry gaps from the stalls had faulted the health
-# before it at 5 Hz telemetry). On a machine with host vcan, or an idle host, configure with
-# -DOMAV_HIL_CLOSED_LOOP=ON and run `ctest -L hil-closed-loop`.
-option(OMAV_HIL_CLOSED_LOOP "Register the closed-loop CAN HIL tests (label hil-closed-loop)" OFF)
-if(OMAV_HIL_CLOSED_LOOP)
-  # esc-silent: the ESC goes silent 0.2 s after take-off with 10 Hz telemetry (0.35 s
-  # timeouts), so the fault is detected before UML stalls can trip the NMPC failsafe.
-  foreach(mode fly esc-silent link-flap)
-    set(_secs 15)
-    set(_env "OMAV_VCAN_TIMEOUT=240")
-    if(mode STREQUAL "esc-silent")
+# against can_plant_emulator on vcan0 (through tools/vcan-run; User-Mode Linux here) and checks
+# the files the flight wrote (hil_closed_loop_check.py). Registered by default (label hil,
+# RUN_SERIAL: the guest needs both host cores to itself), about 95 s together:
+#   fly        15 s figure eight: position RMSE within 20 % of omav_sim's, >190 Hz, no failsafe
+#   esc-silent ESC 3 silent 0.2 s after take-off (10 Hz telemetry) -> failsafe actuator_error
+#   link-flap  vcan0 down 0.1 s (+ the guest's `ip` time: ~0.3 s) at 4 s: down counted, write
+#              errors -> actuator failsafe (PD flies on), socket reopened, commands reach the
+#              emulator again, no disarm, rate kept
+#   flood      cangen 500/s random 29-bit frames + 100/s random frames under esc.Status's id
+#              from 1 s to 8 s: rate and tracking kept (RMSE within 50 %), garbage counted
+#   malformed  10 rounds of hand-made esc.Status transfers (bad CRC, toggle error, missing
+#              end, truncated payload): each counted exactly once, tracking kept
+# What made them reliable here (2026-12-12; before, under UML the alloc loop ran 45-184 Hz and
+# fly's RMSE ratio was 1.9-28): batched CAN/UDP I/O (sendmmsg/recvmmsg, one clock read per
+# batch; syscalls per 200 Hz tick in omav_fc's allocation thread ~15 -> ~5.5, in the emulator
+# ~21 -> ~4), the emulator applying commands at their receive time with states stamped with
+# the plant's time and wake-ups phased 1 ms before omav_fc's allocation tick, and the HIL
+# config copy allowing 15 stale periods (the guest's 30-40 ms host-side stalls).
+# Measured 08:56-08:59, load 0.5-0.85: alloc 199-200 Hz, compute p50 224-244 us p99 385-660
+# us, wake p50 100-121 us p99 0.3-2.6 ms; fly ratio 1.034/1.040/1.037; flood 1.082, malformed
+# 1.044; esc-silent failsafe 0.59 s after take-off; link-flap max position error 14-28 mm.
+# -DOMAV_HIL_CLOSED_LOOP_TESTS=OFF leaves them out.
+option(OMAV_HIL_CLOSED_LOOP_TESTS "Register the closed-loop CAN HIL tests (label hil, hil-closed-loop)" ON)
+if(OMAV_HIL_CLOSED_LOOP_TESTS)
+  foreach(mode fly esc-silent link-flap flood malformed)
+    set(_env "OMAV_VCAN_TIMEOUT=200")
+    if(mode STREQUAL "fly")
+      set(_secs 15)
+    elseif(mode STREQUAL "esc-silent")
+      # the fault 0.2 s after take-off, 10 Hz telemetry (0.35 s timeouts)
       set(_secs 6)
-      set(_env "OMAV_VCAN_TIMEOUT=240;FAULT_AT=0.2;TELEM_HZ=10")
+      list(APPEND _env "FAULT_AT=0.2" "TELEM_HZ=10")
+    elseif(mode STREQUAL "link-flap")
+      set(_secs 10)
+      list(APPEND _env "FAULT_AT=4" "DOWN_S=0.1")
+    else()
+      set(_secs 10)
+      list(APPEND _env "FAULT_AT=1" "OMAV_CAN=$<TARGET_FILE:omav_can>")
     endif()
     add_test(NAME drivers_can_hil_closed_loop_${mode}
              COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/hil_closed_loop.sh ${mode} $<TARGET_FILE:omav_fc>
                      $<TARGET_FILE:can_plant_emulator> $<TARGET_FILE:omav_sim>
                      ${PROJECT_SOURCE_DIR}/config/omav.yaml ${_secs} ${CMAKE_CURRENT_BINARY_DIR}/hil_closed_loop_${mode})
-    set_tests_properties(drivers_can_hil_closed_loop_${mode} PROPERTIES LABELS "hil-closed-loop" TIMEOUT 300
+    set_tests_properties(drivers_can_hil_closed_loop_${mode} PROPERTIES LABELS "hil;hil-closed-loop" TIMEOUT 240
                          RUN_SERIAL TRUE ENVIRONMENT "${_env}")
   endforeach()
 else()
-  message(STATUS "CAN closed-loop HIL tests (hil-closed-loop) not registered: -DOMAV_HIL_CLOSED_LOOP=ON "
-                 "(see tests/drivers/can_hal/tests.cmake for why)")
+  message(STATUS "CAN closed-loop HIL tests not registered (-DOMAV_HIL_CLOSED_LOOP_TESTS=OFF)")
 endif()
