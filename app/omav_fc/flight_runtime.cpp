@@ -37,7 +37,9 @@ FlightRuntime::FlightRuntime(const FlightSetup& s)
       control_(*s.controller, *s.reference, est_input_, control_params(s)),
       guarded_(*s.actuator_output),
       alloc_task_(*s.allocator, guarded_, 1.0 / s.rt.allocation_rate_hz),
-      fsm_(s.rt.failsafe, 1.0 / s.rt.nmpc_rate_hz) {
+      fsm_(s.rt.failsafe, 1.0 / s.rt.nmpc_rate_hz),
+      // Samples come every allocation period; more than 4 periods without one is a gap.
+      max_sample_gap_ns_(4 * period_ns(s.rt.allocation_rate_hz)) {
   nmpc.health.name = "nmpc";
   nmpc.health.period_ns = period_ns(s.rt.nmpc_rate_hz);
   nmpc.slot.name = "nmpc";
@@ -159,12 +161,6 @@ void FlightRuntime::nmpc_tick(const runtime::Tick& t) noexcept {
 void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   const std::int64_t now = tick_time_ns(t);
   const double t_s = static_cast<double>(now) * 1e-9;
-  const double dt_s = 1.0 / s_.rt.allocation_rate_hz;
-
-  // 1. State from the HAL: a new sample goes to the EKF (age-checked, chi-square gated) and,
-  // if accepted, on to the NMPC (and the PD failsafe). Before take-off (frozen world, zero
-  // command: fusing would "explain" the hover with a disturbance) and without an observer,
-  // every valid sample is forwarded; after a disarm the observer stops.
   const bool flying = takeoff_s.load(std::memory_order_relaxed) >= 0.0 && fsm_.mode() != FlightMode::kDisarmed;
   hal::StateMeasurement m;
   if (s_.state_input->read_latest(m)) {
@@ -181,9 +177,25 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
       if (ok && flying && s_.observer) {
         if (!observer_ready_) {
           s_.observer->reset(m.x);
+          ekf_t_ns_ = m.stamp_ns;
           observer_ready_ = true;
         } else {
-          accept = s_.observer->update_with_age(m.x, static_cast<double>(now - m.stamp_ns) * 1e-9);
+          // The EKF's time follows the samples: predict with the wrench achieved since the
+          // last sample up to this one's stamp, then fuse it. After a gap (a frozen CPU, a
+          // dropped link: longer than max_sample_gap_ns_) the prediction across it is not
+          // trusted (no actuator dynamics in the filter, the commands were held): the sample
+          // is taken as it is (resync), the disturbance estimate kept.
+          const std::int64_t gap = m.stamp_ns - ekf_t_ns_;
+          // The controllers get the sample if its pose passed (pose_accepted(): a pose outlier
+          // is a bad sample; a twist rejected alone is the filter's model mismatch).
+          if (gap > max_sample_gap_ns_) {
+            accept = s_.observer->resync(m.x);
+          } else {
+            if (gap > 0) s_.observer->predict(ekf_wrench_, static_cast<double>(gap) * 1e-9);
+            s_.observer->update_with_age(m.x, static_cast<double>(now - m.stamp_ns) * 1e-9);
+            accept = s_.observer->pose_accepted();
+          }
+          if (m.stamp_ns > ekf_t_ns_) ekf_t_ns_ = m.stamp_ns;
         }
       }
       if (accept) {
@@ -199,6 +211,7 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
     observer_accepted.store(h.accepted, std::memory_order_relaxed);
     observer_rejected.store(h.rejected, std::memory_order_relaxed);
     observer_late.store(h.late, std::memory_order_relaxed);
+    observer_resyncs.store(h.resyncs, std::memory_order_relaxed);
   }
   StateEstimate& e = est_.back();
   e.m = gated_meas_;
@@ -246,6 +259,7 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
         // starts at t = 0), and predicts with this tick's wrench below.
         if (s_.observer && have_gated_ && !observer_ready_) {
           s_.observer->reset(gated_meas_.x);
+          ekf_t_ns_ = to_ns;
           observer_ready_ = true;
         }
       }
@@ -285,10 +299,9 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   output_errors.store(guarded_.errors(), std::memory_order_relaxed);
   last_result_ = r;
 
-  // 5. EKF prediction with the wrench commanded from now on.
-  // (the wrench the allocation achieves, as omav_sim feeds it)
-  if (s_.observer && observer_ready_ && r.alloc.wrench_achieved.stacked().allFinite())
-    s_.observer->predict(r.alloc.wrench_achieved, dt_s);
+  // 5. The wrench the allocation achieves from now on (as omav_sim feeds it): the EKF predicts
+  // with it up to the next sample (step 1).
+  if (r.alloc.wrench_achieved.stacked().allFinite()) ekf_wrench_ = r.alloc.wrench_achieved;
 
   mode.store(static_cast<std::uint8_t>(fsm_.mode()), std::memory_order_relaxed);
   source.store(static_cast<std::uint8_t>(src), std::memory_order_relaxed);

@@ -89,7 +89,7 @@ class FlightRuntime {
   std::atomic<std::uint32_t> recoveries{0};
   // State samples seen by the allocation thread and what the observer made of them.
   std::atomic<std::uint64_t> samples_new{0}, samples_withheld{0};
-  std::atomic<std::uint64_t> observer_accepted{0}, observer_rejected{0}, observer_late{0};
+  std::atomic<std::uint64_t> observer_accepted{0}, observer_rejected{0}, observer_late{0}, observer_resyncs{0};
 
   const flight::ControlTaskCounters& control_counters() const noexcept { return control_.counters(); }
   const flight::AllocationTaskCounters& allocation_counters() const noexcept { return alloc_task_.counters(); }
@@ -130,6 +130,7 @@ class FlightRuntime {
   GuardedOutput guarded_;
   flight::AllocationTask alloc_task_;
   runtime::FailsafeMachine fsm_;
+  std::int64_t max_sample_gap_ns_;
 
   // NMPC thread state.
   WrenchTrajectory nmpc_traj_;
@@ -146,6 +147,8 @@ class FlightRuntime {
   bool have_seq_{false};
   std::uint32_t last_seq_{0};
   bool observer_ready_{false};
+  std::int64_t ekf_t_ns_{0};  // runtime time the EKF's state refers to (its last sample)
+  Wrench ekf_wrench_;         // wrench achieved since the last allocation tick
   Quat last_good_q_{Quat::Identity()};
   SimTruth truth_;
   flight::AllocationTickResult last_result_;

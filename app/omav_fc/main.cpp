@@ -29,6 +29,7 @@
 #include "app/omav_fc/report.hpp"
 #include "app/runtime/signals.hpp"
 #include "app/telemetry/tracking_metrics.hpp"
+#include "core/reference/state_on_reference.hpp"
 
 using namespace omav;
 
@@ -39,13 +40,13 @@ bool parse_fault(const std::string& spec, fc::FaultPlan& f) {
   if (at == std::string::npos) return false;
   const std::string kind = spec.substr(0, at);
   double t = 0.0;
-  double magnitude = 10.0;  // state-jump: metres
+  double magnitude = kind == "cpu-freeze" ? 100.0 : 10.0;  // cpu-freeze: ms; state-jump: metres
   try {
     std::size_t used = 0;
     const std::string rest = spec.substr(at + 1);
     t = std::stod(rest, &used);
     if (used < rest.size()) {
-      if (kind != "state-jump" || rest[used] != ':') return false;
+      if ((kind != "state-jump" && kind != "cpu-freeze") || rest[used] != ':') return false;
       std::size_t used_m = 0;
       const std::string m = rest.substr(used + 1);
       magnitude = std::stod(m, &used_m);
@@ -55,7 +56,11 @@ bool parse_fault(const std::string& spec, fc::FaultPlan& f) {
     return false;
   }
   if (!std::isfinite(t) || t < 0.0 || !std::isfinite(magnitude)) return false;
-  if (kind == "state-jump") {
+  if (kind == "cpu-freeze") {
+    if (!(magnitude > 0.0 && magnitude <= 1000.0)) return false;
+    f.cpu_freeze_at_s = t;
+    f.cpu_freeze_ms = magnitude;
+  } else if (kind == "state-jump") {
     f.state_jump_at_s = t;
     f.state_jump_m = magnitude;
   } else if (kind == "state-stale") f.state_stale_at_s = t;
@@ -110,7 +115,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "flight time in s (default: the scenario's)");
   app.add_option("--out", out_dir, "output directory");
   app.add_option("--disturbance", disturbance, "default|off")->check(CLI::IsMember({"default", "off"}));
-  app.add_option("--fault", faults, "inject KIND@T: state-stale, state-nan, state-jump (2 samples off by 10 m in x; state-jump@T:M for M metres), actuator-error, nmpc-fail");
+  app.add_option("--fault", faults, "inject KIND@T: state-stale, state-nan, state-jump (2 samples off by 10 m in x; state-jump@T:M for M metres), cpu-freeze (the sim/alloc CPU held 100 ms; cpu-freeze@T:MS), actuator-error, nmpc-fail");
   app.add_flag("--no-rt", no_rt, "do not request SCHED_FIFO/affinity/mlockall");
   app.add_flag("--self-test-monitors", self_test, "check the heap/lock hooks and exit");
   CLI11_PARSE(app, argc, argv);
@@ -120,8 +125,8 @@ int main(int argc, char** argv) {
   fc::FaultPlan fault_plan;
   for (const auto& f : faults)
     if (!parse_fault(f, fault_plan)) {
-      std::cerr << "omav_fc: --fault " << f << ": expected KIND@SECONDS (state-jump@SECONDS[:METRES]) with KIND one of "
-                << "state-stale|state-nan|state-jump|actuator-error|nmpc-fail\n";
+      std::cerr << "omav_fc: --fault " << f << ": expected KIND@SECONDS (state-jump@SECONDS[:METRES], cpu-freeze@SECONDS[:MS]) with KIND one of "
+                << "state-stale|state-nan|state-jump|cpu-freeze|actuator-error|nmpc-fail\n";
       return 2;
     }
   try {
@@ -147,12 +152,7 @@ int main(int argc, char** argv) {
 
     sim::PlantParams pp = config::parse_sim(root, vehicle, disturbance == "default");
     sim::Plant plant(pp);
-    const ReferencePoint r0 = scenario.reference->evaluate(0.0);
-    RigidBodyState x0;
-    x0.p_W_m = r0.p_W_m;
-    x0.q_WB = r0.q_WB;
-    x0.v_B_m_s = r0.q_WB.conjugate() * r0.v_W_m_s;
-    x0.w_B_rad_s = r0.w_B_rad_s;
+    const RigidBodyState x0 = state_on_reference(scenario.reference->evaluate(0.0));
     plant.reset(x0);
     fc::SimWorld world(plant, pp.state_rate_hz, fault_plan);
 

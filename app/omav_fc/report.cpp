@@ -62,12 +62,13 @@ std::string status_line(const FlightRuntime& rt, double t_s) {
                   h->compute.quantile_us(0.5), h->compute.quantile_us(0.99));
     s += buf;
   }
-  std::snprintf(buf, sizeof buf, " | state new=%llu withheld=%llu ekf acc/rej/late=%llu/%llu/%llu",
+  std::snprintf(buf, sizeof buf, " | state new=%llu withheld=%llu ekf acc/rej/late/resync=%llu/%llu/%llu/%llu",
                 static_cast<unsigned long long>(rt.samples_new.load()),
                 static_cast<unsigned long long>(rt.samples_withheld.load()),
                 static_cast<unsigned long long>(rt.observer_accepted.load()),
                 static_cast<unsigned long long>(rt.observer_rejected.load()),
-                static_cast<unsigned long long>(rt.observer_late.load()));
+                static_cast<unsigned long long>(rt.observer_late.load()),
+                static_cast<unsigned long long>(rt.observer_resyncs.load()));
   s += buf;
   std::snprintf(buf, sizeof buf, " | rt_heap=%llu rt_locks=%llu",
                 static_cast<unsigned long long>(rt.alloc.slot.allocations.load() +
@@ -86,7 +87,7 @@ std::string health_csv_header() {
     for (const char* f : {"cycles", "overruns", "missed", "lat_p50_us", "lat_p99_us", "lat_max_us",
                           "cmp_p50_us", "cmp_p99_us", "cmp_max_us", "heap", "locks"})
       h += std::string(",") + n + "_" + f;
-  h += ",samples_new,samples_withheld,ekf_accepted,ekf_rejected,ekf_late";
+  h += ",samples_new,samples_withheld,ekf_accepted,ekf_rejected,ekf_late,ekf_resyncs";
   return h;
 }
 
@@ -108,11 +109,12 @@ std::string health_csv_row(const FlightRuntime& rt, double t_s) {
                   static_cast<unsigned long long>(ti.slot.lock_calls.load()));
     row += buf;
   }
-  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%llu", static_cast<unsigned long long>(rt.samples_new.load()),
+  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%llu,%llu", static_cast<unsigned long long>(rt.samples_new.load()),
                 static_cast<unsigned long long>(rt.samples_withheld.load()),
                 static_cast<unsigned long long>(rt.observer_accepted.load()),
                 static_cast<unsigned long long>(rt.observer_rejected.load()),
-                static_cast<unsigned long long>(rt.observer_late.load()));
+                static_cast<unsigned long long>(rt.observer_late.load()),
+                static_cast<unsigned long long>(rt.observer_resyncs.load()));
   row += buf;
   return row;
 }
@@ -170,7 +172,8 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
                       {"withheld", rt.samples_withheld.load()},
                       {"observer_accepted", rt.observer_accepted.load()},
                       {"observer_rejected", rt.observer_rejected.load()},
-                      {"observer_late", rt.observer_late.load()}};
+                      {"observer_late", rt.observer_late.load()},
+                      {"observer_resyncs", rt.observer_resyncs.load()}};
   const auto& cc = rt.control_counters();
   j["control_task"] = {{"ticks", cc.ticks}, {"no_state", cc.no_state}, {"stale_state", cc.stale_state},
                        {"invalid_state", cc.invalid_state}, {"controller_errors", cc.controller_errors},

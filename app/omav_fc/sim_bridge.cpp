@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "app/runtime/periodic_loop.hpp"
+
 namespace omav::fc {
 
 SimWorld::SimWorld(sim::Plant& plant, double state_rate_hz, const FaultPlan& faults) noexcept
@@ -39,6 +41,15 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
       m.stamp_ns = t_ns;
       meas_.write(m);
       samples_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  if (released_ && !freeze_done_ && faults_.cpu_freeze_at_s >= 0.0 &&
+      static_cast<double>(t_ns - offset_ns_) * 1e-9 >= faults_.cpu_freeze_at_s) {
+    // Fault: hold this CPU (sim and allocation threads) without stepping the world; the world
+    // then catches up to wall-clock time at once, as after a hypervisor freeze.
+    freeze_done_ = true;
+    const std::int64_t until = runtime::monotonic_ns() + static_cast<std::int64_t>(faults_.cpu_freeze_ms * 1e6);
+    while (runtime::monotonic_ns() < until) {
     }
   }
   hal::ActuatorCommand cmd;

@@ -21,6 +21,8 @@ struct FaultPlan {
   double state_jump_at_s{-1.0};       // from then on, 2 samples (one NMPC period, so the NMPC
   double state_jump_m{10.0};          // would read one) are off by state_jump_m in x
   double actuator_error_at_s{-1.0};   // the actuator output reports bus errors
+  double cpu_freeze_at_s{-1.0};       // the sim thread busy-waits cpu_freeze_ms on its CPU (the
+  double cpu_freeze_ms{100.0};        // allocation's too): a frozen virtual CPU, as the dev VM does
   double nmpc_fail_at_s{-1.0};        // the wrench controller reports failure
 };
 
@@ -84,6 +86,7 @@ class SimWorld {
   std::int64_t offset_ns_{0};        // runtime time = plant time + offset
   bool released_{false};
   int jump_samples_left_{2};
+  bool freeze_done_{false};
   std::atomic<std::int64_t> takeoff_ns_{-1};
   runtime::TripleBuffer<hal::StateMeasurement> meas_;
   runtime::TripleBuffer<hal::ActuatorCommand> cmd_;

@@ -12,6 +12,7 @@
 #include "app/flight/controller_factory.hpp"
 #include "app/flight/gated_state_input.hpp"
 #include "sim_hal/sim_hal_adapters.hpp"
+#include "core/reference/state_on_reference.hpp"
 
 namespace omav::simrun {
 
@@ -83,12 +84,7 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
 
   // Start on the reference at rest, actuators at hover.
   SimRun run;
-  const ReferencePoint r0 = sc.reference->evaluate(0.0);
-  RigidBodyState x0;
-  x0.p_W_m = r0.p_W_m;
-  x0.q_WB = r0.q_WB;
-  x0.v_B_m_s = r0.q_WB.conjugate() * r0.v_W_m_s;
-  x0.w_B_rad_s = r0.w_B_rad_s;
+  const RigidBodyState x0 = state_on_reference(sc.reference->evaluate(0.0));
   plant.reset(x0);
   if (stack.observer) stack.observer->reset(x0);
 

@@ -15,6 +15,7 @@ struct ObserverHealth {
   std::uint64_t accepted{0};  // samples fused
   std::uint64_t rejected{0};  // samples refused: gate (outlier), NaN or numeric failure
   std::uint64_t late{0};      // samples refused as older than the observer's age limit
+  std::uint64_t resyncs{0};   // samples taken as they are after a gap (resync)
 };
 
 class DisturbanceObserver {
@@ -27,6 +28,15 @@ class DisturbanceObserver {
   /// As update() for a sample taken age_s ago: one older than the observer's limit (or with
   /// a NaN age) is not fused and returns false.
   virtual bool update_with_age(const RigidBodyState& z, double age_s) noexcept = 0;
+  /// Whether the pose (position, attitude) of the last sample offered was fused: the check a
+  /// controller's input needs (a glitching pose source shows as a pose outlier). A twist
+  /// rejected alone is model mismatch more often than a bad sample (the filter has no
+  /// actuator dynamics, so abrupt command changes move the vehicle unlike its prediction):
+  /// the filter skips it, the controller may still fly on the sample.
+  virtual bool pose_accepted() const noexcept = 0;
+  /// After a gap in the samples: take the state from this sample without gating it, keep
+  /// the disturbance estimate. Returns false if the sample is unusable (NaN).
+  virtual bool resync(const RigidBodyState& z) noexcept = 0;
   /// Current estimate: Δf in the world frame, Δτ in the body frame.
   virtual Disturbance estimate() const noexcept = 0;
   /// Re-initialise around a state (disturbance estimate to zero).

@@ -152,6 +152,30 @@ void DisturbanceEkf::reset(const RigidBodyState& x0, const Disturbance& d0) noex
   counters_ = EkfCounters{};
 }
 
+bool DisturbanceEkf::resync(const RigidBodyState& x) noexcept {
+  if (!(finite3(x.p_W_m) && finite3(x.v_B_m_s) && finite3(x.w_B_rad_s) && x.q_WB.coeffs().allFinite()) ||
+      !(x.q_WB.norm() > 0.5)) {
+    ++counters_.rejected_nan;
+    return false;
+  }
+  x_.x = x;
+  x_.x.q_WB.normalize();
+  const Eigen::Matrix<double, 6, 6> P_dd = P_.bottomRightCorner<6, 6>();
+  P_.setZero();
+  P_.diagonal().head<12>() = prior_var_.head<12>();
+  P_.bottomRightCorner<6, 6>() = P_dd;
+  // The samples right after the gap are fused as in a lock-out recovery (ungated until one
+  // passes the gate): the commands around a gap change abruptly and the filter, without
+  // actuator dynamics, needs a few samples to agree with the vehicle again.
+  pose_ch_ = Channel{};
+  twist_ch_ = Channel{};
+  pose_ch_.recovering = true;
+  twist_ch_.recovering = true;
+  measured_since_predict_ = true;
+  ++counters_.resyncs;
+  return true;
+}
+
 void DisturbanceEkf::predict(const Wrench& w_cmd_B, double dt_s) noexcept {
   if (!(dt_s > 0.0) || !(dt_s <= kMaxDt_s)) {  // also catches NaN
     ++counters_.rejected_input;

@@ -75,6 +75,7 @@ struct EkfCounters {
   std::uint64_t rejected_nan{0};
   std::uint64_t rejected_numeric{0};
   std::uint64_t rejected_input{0};    // non-finite wrench (last good one used) or bad dt
+  std::uint64_t resyncs{0};           // resync() after a gap in the samples
 };
 
 class DisturbanceEkf {
@@ -84,6 +85,13 @@ class DisturbanceEkf {
 
   /// Start from state x0 and disturbance d0 with the initial covariance of the parameters.
   void reset(const RigidBodyState& x0, const Disturbance& d0 = {}) noexcept;
+  /// After a gap in the samples (a frozen CPU, a dropped link) the prediction across it is
+  /// not trusted (the filter has no actuator dynamics): take the kinematic state from the
+  /// sample, put its covariance back to the prior, drop its correlation with the
+  /// disturbances, and keep the disturbance estimate and its covariance; the next samples
+  /// are fused ungated until one passes the gate (as after a lock-out). false (nothing
+  /// changed, counted as NaN) if the sample is not finite.
+  bool resync(const RigidBodyState& x) noexcept;
 
   /// Propagate by dt_s with the body wrench w_cmd_B held (the wrench commanded to the
   /// allocation over that interval). dt > 10 ms is split in sub-steps; dt ≤ 0, non-finite or

@@ -10,7 +10,8 @@ bool EkfObserver::update(const RigidBodyState& z) noexcept {
   const auto fused = [](EkfUpdateResult r) {
     return r == EkfUpdateResult::kAccepted || r == EkfUpdateResult::kAcceptedRecovery;
   };
-  const bool ok = fused(pose) && fused(twist);
+  pose_ok_ = fused(pose);
+  const bool ok = pose_ok_ && fused(twist);
   ++(ok ? health_.accepted : health_.rejected);
   return ok;
 }
@@ -19,6 +20,7 @@ bool EkfObserver::update_with_age(const RigidBodyState& z, double age_s) noexcep
   if (!(age_s <= ekf_.params().max_measurement_age_s)) {  // also a NaN age
     ++late_;
     ++health_.late;
+    pose_ok_ = false;
     return false;
   }
   return update(z);

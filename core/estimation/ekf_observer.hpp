@@ -24,6 +24,13 @@ class EkfObserver final : public DisturbanceObserver {
   /// As update(), but a sample older than max_measurement_age_s (or with a NaN age) is not
   /// fused: the filter keeps predicting and the sample is counted in late_samples().
   bool update_with_age(const RigidBodyState& z, double age_s) noexcept override;
+  bool pose_accepted() const noexcept override { return pose_ok_; }
+  bool resync(const RigidBodyState& z) noexcept override {
+    const bool ok = ekf_.resync(z);
+    pose_ok_ = ok;
+    ++(ok ? health_.resyncs : health_.rejected);
+    return ok;
+  }
   Disturbance estimate() const noexcept override { return ekf_.disturbance(); }
   void reset(const RigidBodyState& x) noexcept override { ekf_.reset(x); }
   const char* name() const noexcept override { return "ekf"; }
@@ -37,6 +44,7 @@ class EkfObserver final : public DisturbanceObserver {
   DisturbanceEkf ekf_;
   std::uint64_t late_{0};
   ObserverHealth health_;
+  bool pose_ok_{false};
 };
 
 }  // namespace omav

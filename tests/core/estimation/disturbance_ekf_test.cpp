@@ -190,5 +190,54 @@ TEST(DisturbanceEkf, BadInputsAreRefusedAndCounted) {
   EXPECT_TRUE(ekf.covariance().allFinite());
 }
 
+// resync() after a gap: the kinematic state is the sample's, its covariance the prior with no
+// correlation to the disturbances, the disturbance estimate and its covariance are kept, and a
+// sample that would fail the gate right after is fused (recovery), once.
+TEST(DisturbanceEkf, ResyncTakesTheSampleKeepsTheDisturbanceAndFusesTheNextSamplesUngated) {
+  const RigidBodyParams P = model();
+  DisturbanceEkfParams p;
+  DisturbanceEkf ekf(P, p);
+  const EkfNominal op = operating_point();
+  ekf.reset(op.x, op.d);
+  const Wrench w = some_wrench(P);
+  for (int k = 0; k < 20; ++k) {  // correlate the kinematics with the disturbances
+    ekf.predict(w, 0.005);
+    ekf.update_pose(ekf.state().p_W_m, ekf.state().q_WB);
+    ekf.update_twist(ekf.state().v_B_m_s, ekf.state().w_B_rad_s);
+  }
+  using I = EkfIdx;
+  const auto cross = [](const Mat18& M) { return M.block<12, 6>(0, I::kDf).norm() + M.block<6, 12>(I::kDf, 0).norm(); };
+  ASSERT_GT(cross(ekf.covariance()), 0.0);
+  const Disturbance d_before = ekf.disturbance();
+  const Eigen::Matrix<double, 6, 6> Pdd_before = ekf.covariance().bottomRightCorner<6, 6>();
+
+  RigidBodyState z = op.x;
+  z.p_W_m += Vec3(0.5, 0.0, 0.0);
+  z.w_B_rad_s += Vec3(0.0, 0.0, 1.0);
+  ASSERT_TRUE(ekf.resync(z));
+  EXPECT_EQ(ekf.counters().resyncs, 1u);
+  EXPECT_EQ(ekf.state().p_W_m, z.p_W_m);
+  EXPECT_EQ(ekf.state().w_B_rad_s, z.w_B_rad_s);
+  EXPECT_EQ(ekf.disturbance().df_W_N, d_before.df_W_N);
+  EXPECT_EQ(ekf.disturbance().dtau_B_Nm, d_before.dtau_B_Nm);
+  const Mat18& C = ekf.covariance();
+  EXPECT_EQ(cross(C), 0.0);
+  EXPECT_EQ((C.bottomRightCorner<6, 6>() - Pdd_before).norm(), 0.0);
+  EXPECT_NEAR(C(I::kP, I::kP), p.init_position_std_m * p.init_position_std_m, 1e-15);
+  EXPECT_NEAR(C(I::kW, I::kW), p.init_rate_std_rad_s * p.init_rate_std_rad_s, 1e-15);
+
+  // 20 cm off right after the resync: beyond the gate, yet fused (recovery) once.
+  ekf.predict(w, 0.005);
+  const EkfUpdateResult r = ekf.update_pose(ekf.state().p_W_m + Vec3(0.0, 0.2, 0.0), ekf.state().q_WB);
+  EXPECT_EQ(r, EkfUpdateResult::kAcceptedRecovery);
+  EXPECT_GT(ekf.last_nis_pose(), ekf.gate_threshold());
+  // A non-finite sample is refused and changes nothing.
+  const EkfNominal before = ekf.nominal();
+  RigidBodyState bad = z;
+  bad.v_B_m_s.x() = std::nan("");
+  EXPECT_FALSE(ekf.resync(bad));
+  EXPECT_EQ(ekf_boxminus(ekf.nominal(), before).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace omav

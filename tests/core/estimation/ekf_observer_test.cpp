@@ -75,6 +75,29 @@ TEST(EkfObserver, LockOutRecoveryCountsAsAcceptedAndHealthCountsEachSample) {
   EXPECT_EQ(h.late, 1u);
 }
 
+// pose_accepted() tells a pose outlier (a bad sample: withheld from the controllers) from a
+// twist rejected alone (the filter's model mismatch: the controllers may fly on it).
+TEST(EkfObserver, PoseAcceptedSeparatesAPoseOutlierFromATwistOnlyRejection) {
+  EkfObserver obs(model(), DisturbanceEkfParams{});
+  RigidBodyState x;
+  obs.reset(x);
+  RigidBodyState spin = x;
+  spin.w_B_rad_s.z() = 5.0;  // the twist alone is far off
+  EXPECT_FALSE(obs.update(spin));
+  EXPECT_TRUE(obs.pose_accepted());
+  RigidBodyState far = x;
+  far.p_W_m.y() = 3.0;  // the pose is far off
+  EXPECT_FALSE(obs.update(far));
+  EXPECT_FALSE(obs.pose_accepted());
+  EXPECT_TRUE(obs.update(x));
+  EXPECT_TRUE(obs.pose_accepted());
+  EXPECT_FALSE(obs.update_with_age(x, 1.0));  // late: nothing fused, not for the controllers
+  EXPECT_FALSE(obs.pose_accepted());
+  EXPECT_TRUE(obs.resync(far));                // after a gap: taken as it is
+  EXPECT_TRUE(obs.pose_accepted());
+  EXPECT_EQ(obs.health().resyncs, 1u);
+}
+
 TEST(EkfObserver, PredictAndUpdateDoNotAllocate) {
   EkfObserver obs(model(), DisturbanceEkfParams{});
   DisturbanceObserver& o = obs;

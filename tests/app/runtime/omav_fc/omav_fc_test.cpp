@@ -399,6 +399,32 @@ TEST(OmavFc, WithoutObserverTheOutlierReachesTheNmpc) {
   EXPECT_LE(j.max_fdot, 200.0 + 1e-6);  // never beyond the bound
 }
 
+// A frozen CPU (the sim and allocation threads held 100 ms at t = 3 s, as the dev VM's
+// hypervisor does): the first tick after it sees a 100 ms old state (stale failsafe, as it
+// should), the EKF resynchronises on the first sample after the gap instead of gating the
+// world's jump out, no sample is withheld from the controllers, and the failsafe recovers
+// to the NMPC after recovery_cycles; the vehicle keeps tracking.
+TEST(OmavFc, AfterAFrozenCpuTheEkfResyncsAndTheNmpcTakesBackOver) {
+  const fs::path d = fresh_dir("freeze");
+  const ProcResult r = fly(d, 5.0, {"--fault", "cpu-freeze@3"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json rt = load(d / "runtime.json");
+  bool froze = false;  // the fault happened: a ~100 ms wake-up spike at ~3 s of flight
+  for (const json& sp : rt["threads"]["alloc"]["latency_spikes"])
+    froze = froze || (std::abs(sp["t_s"].get<double>() - 3.0) < 0.05 && sp["latency_ms"].get<double>() > 90.0);
+  EXPECT_TRUE(froze) << rt["threads"]["alloc"]["latency_spikes"].dump();
+  EXPECT_GE(rt["state_input"]["observer_resyncs"].get<int>(), 1);
+  EXPECT_EQ(rt["state_input"]["withheld"].get<int>(), 0);
+  EXPECT_GE(rt["failsafe"]["recoveries"].get<int>(), 1);
+  EXPECT_LT(rt["failsafe"]["pd_ticks"].get<int>(), 250);  // recovery_cycles 100 (+ one relapse)
+  // Tracking with the NMPC again at the end of the flight.
+  const double last_nmpc_flight_s =
+      rt["failsafe"]["last_tracking_t_s"].get<double>() - rt["failsafe"]["takeoff_s"].get<double>();
+  EXPECT_GT(last_nmpc_flight_s, 4.9);
+  const json m = load(d / "metrics.json");
+  for (const char* ax : {"x", "y", "z"}) EXPECT_LT(m["position_max_abs_m"][ax].get<double>(), 0.1) << ax;
+}
+
 // The actuator output fails from t = 2 s: failsafe after 10 errors, disarm after 200.
 TEST(OmavFc, ActuatorErrorsEnterFailsafeAndThenDisarm) {
   const fs::path d = fresh_dir("actuator");
