@@ -202,15 +202,17 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   // The development VM freezes a core for ~100 ms a few times a minute (issue 5); in wall-clock
-  // real time the plant then flies open loop, which omav_sim's lock-step never sees. Those
-  // windows (every wake-up later than 20 ms, from its release to 0.5 s after the wake-up) are
-  // excluded from BOTH logs alike; the remaining flight must track within 20 % of omav_sim,
-  // and at least 60 % of the flight must remain (else the run says nothing: fail).
+  // real time the plant then flies open loop, which omav_sim's lock-step never sees, and the
+  // first tick after it finds a state that old (stale-state failsafe: PD for recovery_cycles,
+  // 0.5 s, then the NMPC takes back over). Those windows (every wake-up later than 20 ms, from
+  // its release to 1.0 s after the wake-up: failsafe plus the hand-back) are excluded from BOTH
+  // logs alike; the remaining flight must track within 20 % of omav_sim, and at least 60 % of
+  // the flight must remain (else the run says nothing: fail).
   std::vector<std::pair<double, double>> freezes;
   for (const char* name : {"alloc", "nmpc", "sim"})
     for (const json& sp : rt["threads"][name]["latency_spikes"]) {
       const double t = sp["t_s"].get<double>();
-      freezes.emplace_back(t, t + sp["latency_ms"].get<double>() * 1e-3 + 0.5);
+      freezes.emplace_back(t, t + sp["latency_ms"].get<double>() * 1e-3 + 1.0);
     }
   const auto excluded = [&](double t) {
     for (const auto& f : freezes)
