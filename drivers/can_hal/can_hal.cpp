@@ -10,6 +10,7 @@ bool CanHal::open(const CanActuatorParams& p, int rx_fifo_priority, const hal::C
   socketcan::SocketCanConfig sc;
   sc.iface = p.iface;
   sc.sndbuf_bytes = p.sndbuf_bytes;
+  sc.rcvbuf_bytes = 1 << 20;  // ~1000 frames: rides out a 1 s receive-thread stall at 50 Hz telemetry
   sc.accept_type_ids[0] = dronecan::kEscStatus.id;
   sc.accept_type_ids[1] = dronecan::kActuatorStatus.id;
   sc.n_accept = 2;

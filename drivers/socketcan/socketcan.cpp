@@ -33,6 +33,7 @@ bool SocketCan::open(const SocketCanConfig& cfg, std::string* error) {
   const int fd = open_socket(error);
   if (fd < 0) return false;
   fd_.store(fd);
+  reopen_pending_.store(false);
   if (ctl_fd_ < 0) ctl_fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);  // unbound: ioctls only
   link_up_.store(iface_up(nullptr));
   return true;
@@ -97,6 +98,7 @@ void SocketCan::close() noexcept {
 }
 
 void SocketCan::mark_down() noexcept {
+  reopen_pending_.store(true, std::memory_order_relaxed);
   if (link_up_.exchange(false)) counters_.link_down_events.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -231,7 +233,10 @@ bool SocketCan::accept_frame(const can_frame& cf, const msghdr& msg, std::int64_
       last_ovfl_ = ovfl;
     }
   }
-  if (!link_up_.load(std::memory_order_relaxed)) link_up_.store(true);  // traffic: it's up
+  // Traffic: the link is up — unless it went down and service() has yet to reopen the socket
+  // (sends stay off until then, so the reopen never closes a socket a sender is using).
+  if (!link_up_.load(std::memory_order_relaxed) && !reopen_pending_.load(std::memory_order_relaxed))
+    link_up_.store(true);
   dronecan::CanFrame f;
   f.dlc = cf.can_dlc > 8 ? 8 : cf.can_dlc;
   std::memcpy(f.data.data(), cf.data, f.dlc);
@@ -371,13 +376,14 @@ void SocketCan::service() noexcept {
     mark_down();
     return;
   }
-  if (fd_.load() >= 0 && idx == ifindex_ && link_up_.load()) return;
+  if (fd_.load() >= 0 && idx == ifindex_ && link_up_.load() && !reopen_pending_.load()) return;
   // Came back (or was recreated): reopen so filters and binding are fresh.
   const int old = fd_.exchange(-1);
   if (old >= 0) ::close(old);
   const int fd = open_socket(nullptr);
   if (fd < 0) return;
   fd_.store(fd);
+  reopen_pending_.store(false);
   link_up_.store(true);
   counters_.reopens.fetch_add(1, std::memory_order_relaxed);
 }

@@ -11,7 +11,9 @@
 //    next cycle supersedes it; nothing ever waits.
 //  - Interface down/up: ENETDOWN/ENODEV from send/recv, or the link flags polled by
 //    service(), mark the link down; service() reopens the socket (new ifindex if the
-//    interface was recreated) once the link is up again, and counts both events.
+//    interface was recreated) once the link is up again, and counts both events. After a
+//    link-down, sends stay off until that reopen (received traffic alone does not re-enable
+//    them), so the reopen never closes a socket that a sender is using.
 //  - Batched I/O (each syscall is a host round trip under User-Mode Linux, ~90-500 µs):
 //    try_send_batch() hands a tick's frames to the kernel with sendmmsg (one call for up to
 //    kMaxBatch frames), try_receive_batch() takes up to kMaxBatch frames with recvmmsg (the
@@ -114,6 +116,7 @@ class SocketCan {
   SocketCanConfig cfg_;
   std::atomic<int> fd_{-1};
   std::atomic<bool> link_up_{false};
+  std::atomic<bool> reopen_pending_{false};  // set when the link went down; cleared by a reopen
   int ifindex_{0};
   SocketCanCounters counters_;
   std::uint32_t last_ovfl_{0};

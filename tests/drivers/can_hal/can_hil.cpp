@@ -5,7 +5,12 @@
 // The command of tick k is a deterministic function of k (command_for), so the checker
 // recomputes what was commanded. The checker maps rotor speed -> raw with its own copy of
 // the specified linear map (not the HAL's function) and also converts raw back to speed.
+#include <net/if.h>
+#include <netinet/in.h>
 #include <pthread.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <sched.h>
 #include <time.h>
 
@@ -13,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -301,8 +307,52 @@ int loop(const omav::config::CanConfig& cfg, const std::string& iface, double se
 
 }  // namespace
 
+// flap IFACE SECONDS: the interface down for SECONDS, then up again, from one process (two
+// SIOCSIFFLAGS ioctls around a nanosleep), so the outage lasts what was asked even where
+// starting a process takes long (`ip` under a loaded User-Mode Linux guest: 0.3-0.8 s).
+int flap(const char* iface, double seconds) {
+  const int s = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (s < 0) {
+    std::perror("flap: socket");
+    return 1;
+  }
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, iface, IFNAMSIZ - 1);
+  if (::ioctl(s, SIOCGIFFLAGS, &ifr) < 0) {
+    std::perror("flap: SIOCGIFFLAGS");
+    ::close(s);
+    return 1;
+  }
+  const short up_flags = ifr.ifr_flags;
+  auto now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  ifr.ifr_flags = static_cast<short>(up_flags & ~IFF_UP);
+  if (::ioctl(s, SIOCSIFFLAGS, &ifr) < 0) {
+    std::perror("flap: down");
+    ::close(s);
+    return 1;
+  }
+  const double t_down = now();
+  timespec d{static_cast<time_t>(seconds), static_cast<long>((seconds - std::floor(seconds)) * 1e9)};
+  nanosleep(&d, nullptr);
+  ifr.ifr_flags = static_cast<short>(up_flags | IFF_UP);
+  const int rc = ::ioctl(s, SIOCSIFFLAGS, &ifr);
+  const double t_up = now();
+  ::close(s);
+  if (rc < 0) {
+    std::perror("flap: up");
+    return 1;
+  }
+  std::printf("flap: down_s=%.3f\n", t_up - t_down);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
+    if (argc == 4 && std::string(argv[1]) == "flap") return flap(argv[2], std::atof(argv[3]));
     if (argc == 6 && std::string(argv[1]) == "send") {
       const auto cfg = omav::config::parse_can(omav::config::YamlNode::load_file(argv[2]));
       return send(cfg.actuators, argv[3], std::atof(argv[4]), std::atoi(argv[5]));

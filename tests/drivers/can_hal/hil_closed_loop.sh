@@ -14,7 +14,7 @@
 #   MODE link-flap  : vcan0 down for DOWN_S s at FAULT_AT s of flight, then up: the allocation
 #                     loop keeps its rate, the send errors and the link-down event are counted,
 #                     the socket reopens, commands reach the emulator again after the flap.
-#   MODE flood      : from FAULT_AT s of flight until 2 s before the end, can-utils cangen floods
+#   MODE flood      : from FAULT_AT s of flight until 3 s before the end, can-utils cangen floods
 #                     the bus with random 29-bit frames (FLOOD_HZ, 500/s) and with random frames
 #                     under esc.Status's id from node 120 (TARGET_HZ, 100/s; they pass omav_fc's
 #                     receive filter): rate kept, tracking kept (no failsafe, RMSE within
@@ -24,7 +24,8 @@
 #                     missing end frame, a truncated payload; each is counted as such, tracking
 #                     and rate kept, no failsafe.
 # Environment: HIL_NOISE (off: fly/flood/malformed zero sim.noise in both runs; on), SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
-# FAULT_AT (SECONDS/2), DOWN_S (0.3), RMSE_TOL (0.20), STATE_PORT (47811); FC_WRAP / EMU_WRAP: a
+# FAULT_AT (SECONDS/2), DOWN_S (0.25; CAN_HIL: the can_hil binary that flaps the link, default
+# next to omav_fc's build folder), RMSE_TOL (0.20), STATE_PORT (47811); FC_WRAP / EMU_WRAP: a
 # command prefix for omav_fc / the emulator inside the guest (e.g. "strace -c -f -o FILE");
 # FLOOD_HZ (500), TARGET_HZ (100), ROUNDS (10), FAULT_RMSE_TOL (0.5), OMAV_CAN (the omav_can
 # binary, default next to omav_fc's build folder; malformed builds its frames with it).
@@ -34,7 +35,7 @@ OUT=${7:-$(mktemp -d /tmp/hil_closed_loop.XXXXXX)}
 SCENARIO=${SCENARIO:-figure8}
 TELEM_HZ=${TELEM_HZ:-5}
 FAULT_AT=${FAULT_AT:-$(echo "$SECS" | awk '{print $1/2}')}
-DOWN_S=${DOWN_S:-0.3}
+DOWN_S=${DOWN_S:-0.25}
 RMSE_TOL=${RMSE_TOL:-0.20}
 PORT=${STATE_PORT:-47811}
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -56,40 +57,47 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
   wait_armed() { while ! grep -q "armed and tracking" "$OUT/fc.txt" 2>/dev/null; do sleep 0.05; done; }
   FPID=""
   if [ "$MODE" = link-flap ]; then
+    # One process takes the link down and up (can_hil flap: ioctls around a nanosleep), so
+    # the outage is DOWN_S even where starting `ip` takes 0.3-0.8 s (loaded UML guest).
     ( wait_armed
-      sleep "$FAULT_AT"; ip link set vcan0 down; echo "flap: down at $(cat /proc/uptime)"
-      sleep "$DOWN_S"; ip link set vcan0 up; echo "flap: up at $(cat /proc/uptime)" ) > "$OUT/flap.txt" 2>&1 &
+      sleep "$FAULT_AT"; echo "flap: at $(cut -d' ' -f1 /proc/uptime)"; "$CAN_HIL" flap vcan0 "$DOWN_S"
+      echo "flap: rc=$? end_at=$(cut -d' ' -f1 /proc/uptime)" ) > "$OUT/flap.txt" 2>&1 &
     FPID=$!
   elif [ "$MODE" = flood ]; then
     ( wait_armed; sleep "$FAULT_AT"
       st=/sys/class/net/vcan0/statistics/tx_packets; tx0=$(cat $st)
-      # -i: keep going on ENOBUFS; -n: exactly this many frames (unless refused).
-      cangen vcan0 -e -L 8 -g "$FLOOD_GAP_MS" -n "$FLOOD_N" -i & G1=$!
-      # Random length too: cangen's random data leaves bit 7 of bytes 3 and 7 clear, so with a
-      # fixed 8-byte length every tail byte would say "continuation".
-      cangen vcan0 -e -I 10040A78 -D r -L r -g "$TARGET_GAP_MS" -n "$TARGET_N" -i & G2=$!
+      # Random 29-bit frames for FLOOD_S s at FLOOD_HZ (bursts of 5: under UML each nanosleep
+      # costs a host round trip, and one per frame would slow cangen below its rate), and
+      # exactly TARGET_N random frames under esc.Status's id (bursts of 2). SCHED_FIFO 55 (as
+      # in hil_a.sh): below omav_fc's and the emulator's threads. -p 10: on ENOBUFS wait for
+      # room instead of losing the frame.
+      chrt -f 55 timeout "$FLOOD_S" cangen vcan0 -e -L 8 -g "$FLOOD_GAP_MS" -c 5 -p 10 & G1=$!
+      chrt -f 55 cangen vcan0 -e -I 10040A78 -D r -L r -g "$TARGET_GAP_MS" -c 2 -n "$TARGET_N" -p 10 & G2=$!
       wait $G1; r1=$?; wait $G2; r2=$?
-      echo "flood: random_n=$FLOOD_N random_rc=$r1 targeted_n=$TARGET_N targeted_rc=$r2 bus_tx_delta=$(( $(cat $st) - tx0 )) end_at=$(cat /proc/uptime)"
+      echo "flood: random_s=$FLOOD_S random_hz=$FLOOD_HZ random_rc=$r1 targeted_n=$TARGET_N targeted_rc=$r2 bus_tx_delta=$(( $(cat $st) - tx0 )) end_at=$(cut -d' ' -f1 /proc/uptime)"
     ) > "$OUT/fault.txt" 2>&1 &
     FPID=$!
   elif [ "$MODE" = malformed ]; then
     ( wait_armed; sleep "$FAULT_AT"
-      canplayer -I "$OUT/inject.log"; echo "malformed: canplayer_rc=$? end_at=$(cat /proc/uptime)"
+      canplayer -I "$OUT/inject.log"; echo "malformed: canplayer_rc=$? end_at=$(cut -d' ' -f1 /proc/uptime)"
     ) > "$OUT/fault.txt" 2>&1 &
     FPID=$!
   fi
   ${FC_WRAP:-} "$FC" --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
     --duration "$SECS" --out "$OUT/fc" > "$OUT/fc.txt" 2>&1
   FRC=$?
+  echo "fc_end_at=$(cut -d' ' -f1 /proc/uptime)" > "$OUT/fc_end.txt"
   kill "$EPID" 2>/dev/null; wait "$EPID" 2>/dev/null
-  [ -n "$FPID" ] && wait "$FPID"
+  # An injector still running now (omav_fc ended early or never armed) is stopped: its
+  # missing summary line fails the checks.
+  [ -n "$FPID" ] && { kill "$FPID" 2>/dev/null; wait "$FPID"; }
   echo "omav_fc exit $FRC"
   exit $FRC
 fi
 
 # ---- host side ------------------------------------------------------------------------------
 # Nothing from an earlier run may be checked: the outputs are removed first.
-rm -rf "$OUT/fc" "$OUT/sim" "$OUT/fc.txt" "$OUT/emulator.txt" "$OUT/sim.txt" "$OUT/fault.txt" "$OUT/flap.txt" \
+rm -rf "$OUT/fc" "$OUT/sim" "$OUT/fc_end.txt" "$OUT/fc.txt" "$OUT/emulator.txt" "$OUT/sim.txt" "$OUT/fault.txt" "$OUT/flap.txt" \
        "$OUT/inject.log" "$OUT/inject.txt"
 CFG="$OUT/omav.yaml"
 TIMEOUT_S=$(echo "$TELEM_HZ" | awk '{print 3.5/$1}')
@@ -111,11 +119,12 @@ if [ $TRACK = 1 ] && [ "${HIL_NOISE:-off}" = off ]; then
        n { sub(/:.*/, ": 0.0") } { print }' "$CFG" > "$CFG.tmp" && mv "$CFG.tmp" "$CFG"
 fi
 FLOOD_HZ=${FLOOD_HZ:-500}; TARGET_HZ=${TARGET_HZ:-100}; ROUNDS=${ROUNDS:-10}
-# The flood runs from FAULT_AT s of flight until 2 s before the end.
-FLOOD_S=$(echo "$SECS $FAULT_AT" | awk '{d = $1 - $2 - 2; print (d < 1 ? 1 : d)}')
-FLOOD_GAP_MS=$(echo "$FLOOD_HZ" | awk '{print 1000/$1}'); TARGET_GAP_MS=$(echo "$TARGET_HZ" | awk '{print 1000/$1}')
-FLOOD_N=$(echo "$FLOOD_S $FLOOD_HZ" | awk '{printf "%d", $1*$2}'); TARGET_N=$(echo "$FLOOD_S $TARGET_HZ" | awk '{printf "%d", $1*$2}')
-export CFG FLOOD_GAP_MS TARGET_GAP_MS FLOOD_N TARGET_N
+# The flood runs from FAULT_AT s of flight until 3 s before the end.
+FLOOD_S=$(echo "$SECS $FAULT_AT" | awk '{d = $1 - $2 - 3; print (d < 1 ? 1 : d)}')
+FLOOD_GAP_MS=$(echo "$FLOOD_HZ" | awk '{print 5000/$1}'); TARGET_GAP_MS=$(echo "$TARGET_HZ" | awk '{print 2000/$1}')
+TARGET_N=$(echo "$FLOOD_S $TARGET_HZ" | awk '{printf "%d", $1*$2}')
+CAN_HIL=${CAN_HIL:-$(dirname "$FC")/../../tests/can_hil}
+export CFG FLOOD_S FLOOD_HZ FLOOD_GAP_MS TARGET_GAP_MS TARGET_N CAN_HIL
 
 if [ "$MODE" = malformed ]; then
   # Hand-made faulty esc.Status transfers from node 120 (not an ESC node; esc index 3), built

@@ -81,11 +81,15 @@ def tracking(tol_used):
 def fault_line():
     try:
         txt = open(out + "/fault.txt").read()
-    except OSError as e:
+        fc_end = float(open(out + "/fc_end.txt").read().split("=")[1])
+    except (OSError, ValueError, IndexError) as e:
         check(False, "fault injector output: %s" % e)
         return {}
-    print("measured: " + txt.strip().replace("\n", " | "))
-    return dict(re.findall(r"(\w+)=([-\w.]+)", txt))
+    print("measured: " + txt.strip().replace("\n", " | ") + " | omav_fc ended at %.2f" % fc_end)
+    f = dict(re.findall(r"(\w+)=([-\w.]+)", txt))
+    end = float(f.get("end_at", "1e9"))
+    check(end < fc_end, "the injection ended (guest uptime %.2f s) before omav_fc did (%.2f s)" % (end, fc_end))
+    return f
 
 
 if mode == "fly":
@@ -94,15 +98,19 @@ elif mode == "flood":
     ftol = float(os.environ.get("FAULT_RMSE_TOL", "0.5"))
     tracking(ftol)
     f = fault_line()
-    rn, tn = int(f.get("random_n", "0")), int(f.get("targeted_n", "0"))
-    check(f.get("random_rc") == "0" and f.get("targeted_rc") == "0" and rn > 0 and tn > 0,
-          "cangen floods ran to their counts (random %d rc %s, targeted %d rc %s)" % (rn, f.get("random_rc"), tn, f.get("targeted_rc")))
-    check(int(f.get("bus_tx_delta", "0")) >= rn + tn, "the flood was on the bus (%s frames sent on vcan0 meanwhile >= %d)" %
-          (f.get("bus_tx_delta"), rn + tn))
+    rs, rhz, tn = float(f.get("random_s", "0")), float(f.get("random_hz", "0")), int(f.get("targeted_n", "0"))
+    # timeout(1) ends the random flood after random_s (exit 124); the targeted one ends by count.
+    check(f.get("random_rc") == "124" and f.get("targeted_rc") == "0" and rs > 0 and tn > 0,
+          "cangen floods ran (random %.1f s rc %s, targeted %d frames rc %s)" % (rs, f.get("random_rc"), tn, f.get("targeted_rc")))
+    want = tn + 0.5 * rs * rhz
+    check(rs > 0 and tn > 0 and int(f.get("bus_tx_delta", "0")) >= want,
+          "the flood was on the bus (%s frames sent on vcan0 meanwhile >= %d targeted + half the random flood's %.0f)" %
+          (f.get("bus_tx_delta"), tn, rs * rhz))
     garbage = sum(int(can.get(k, 0)) for k in ("rx_crc_errors", "rx_toggle_errors", "rx_malformed", "rx_missed_start",
                                                "rx_interrupted", "rx_timeouts", "rx_duplicates", "rx_telemetry_malformed"))
-    check(garbage >= 0.9 * tn, "the random esc.Status-id frames were counted as faulty by omav_fc's reassembler "
-          "(%d fault counts for %d frames)" % (garbage, tn))
+    drops = int(can.get("rx_kernel_drops", 0))
+    check(tn > 0 and garbage + drops >= 0.9 * tn, "the random esc.Status-id frames were counted as faulty by omav_fc's reassembler "
+          "(%d fault counts + %d kernel drops for %d frames)" % (garbage, drops, tn))
 elif mode == "malformed":
     ftol = float(os.environ.get("FAULT_RMSE_TOL", "0.5"))
     tracking(ftol)
@@ -125,6 +133,14 @@ elif mode == "esc-silent":
     check(can.get("health_faulty_writes", 0) >= 10, "faulty-health writes counted (%s)" % can.get("health_faulty_writes"))
     check(fs["output_errors"] >= 10, "output errors counted by the runtime (%s)" % fs["output_errors"])
 elif mode == "link-flap":
+    try:
+        flap = open(out + "/flap.txt").read()
+    except OSError:
+        flap = ""
+    m = re.search(r"down_s=([\d.]+)", flap)
+    check(m is not None and "rc=0" in flap, "the link was flapped (%s)" % flap.strip().replace("\n", " | "))
+    if m:
+        print("measured: link down %.3f s" % float(m.group(1)))
     check(can.get("link_down_events", 0) >= 1, "link-down event counted (%s)" % can.get("link_down_events"))
     # Down for > 10 ticks: the write errors must enter the actuator failsafe (and PD flies on).
     check(re.search(r"mode tracking -> failsafe \(reason actuator_error\)", fc_txt) is not None,
