@@ -68,11 +68,11 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
       st=/sys/class/net/vcan0/statistics/tx_packets; tx0=$(cat $st)
       # Random 29-bit frames for FLOOD_S s at FLOOD_HZ (bursts of 5: under UML each nanosleep
       # costs a host round trip, and one per frame would slow cangen below its rate), and
-      # exactly TARGET_N random frames under esc.Status's id (bursts of 2). SCHED_FIFO 55 (as
+      # exactly TARGET_N random frames under esc.Status's id (bursts of 5). SCHED_FIFO 55 (as
       # in hil_a.sh): below omav_fc's and the emulator's threads. -p 10: on ENOBUFS wait for
       # room instead of losing the frame.
       chrt -f 55 timeout "$FLOOD_S" cangen vcan0 -e -L 8 -g "$FLOOD_GAP_MS" -c 5 -p 10 & G1=$!
-      chrt -f 55 cangen vcan0 -e -I 10040A78 -D r -L r -g "$TARGET_GAP_MS" -c 2 -n "$TARGET_N" -p 10 & G2=$!
+      chrt -f 55 cangen vcan0 -e -I 10040A78 -D r -L r -g "$TARGET_GAP_MS" -c 5 -n "$TARGET_N" -p 10 & G2=$!
       wait $G1; r1=$?; wait $G2; r2=$?
       echo "flood: random_s=$FLOOD_S random_hz=$FLOOD_HZ random_rc=$r1 targeted_n=$TARGET_N targeted_rc=$r2 bus_tx_delta=$(( $(cat $st) - tx0 )) end_at=$(cut -d' ' -f1 /proc/uptime)"
     ) > "$OUT/fault.txt" 2>&1 &
@@ -121,7 +121,7 @@ fi
 FLOOD_HZ=${FLOOD_HZ:-500}; TARGET_HZ=${TARGET_HZ:-100}; ROUNDS=${ROUNDS:-10}
 # The flood runs from FAULT_AT s of flight until 3 s before the end.
 FLOOD_S=$(echo "$SECS $FAULT_AT" | awk '{d = $1 - $2 - 3; print (d < 1 ? 1 : d)}')
-FLOOD_GAP_MS=$(echo "$FLOOD_HZ" | awk '{print 5000/$1}'); TARGET_GAP_MS=$(echo "$TARGET_HZ" | awk '{print 2000/$1}')
+FLOOD_GAP_MS=$(echo "$FLOOD_HZ" | awk '{print 5000/$1}'); TARGET_GAP_MS=$(echo "$TARGET_HZ" | awk '{print 5000/$1}')
 TARGET_N=$(echo "$FLOOD_S $TARGET_HZ" | awk '{printf "%d", $1*$2}')
 CAN_HIL=${CAN_HIL:-$(dirname "$FC")/../../tests/can_hil}
 export CFG FLOOD_S FLOOD_HZ FLOOD_GAP_MS TARGET_GAP_MS TARGET_N CAN_HIL
