@@ -17,12 +17,12 @@ add_test(NAME drivers_vcan_run_passthrough
 set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOUT 120
                      ENVIRONMENT "OMAV_VCAN_TIMEOUT=100")
 
-# Not in ctest yet: hil_telemetry.sh (CAN HAL health against can_plant_emulator, silent-ESC
-# fault). Under User-Mode Linux on this loaded 2-core host the single guest CPU cannot carry
-# 200 Hz x 8 command frames plus the emulator and its telemetry: with the emulator running,
-# 1200 HAL ticks took 10.7-14.5 s of wall time instead of 6 s, the emulator saw 10-60 % of the
-# commands, the HAL saw telemetry gaps longer than the health timeouts, and the check failed
-# (healthy in 0-66 % of ticks, telemetry at 25 or 10 Hz, ksoftirqd at FIFO 90). The shared-socket receive path itself is verified by
+# Not in ctest: hil_telemetry.sh (CAN HAL health against can_plant_emulator, silent-ESC
+# fault, without omav_fc; the closed-loop esc-silent test below covers the same fault through
+# omav_fc). Before the batched I/O, under UML 1200 HAL ticks took 10.7-14.5 s instead of 6 s
+# and the check failed (healthy in 0-66 % of ticks). Re-measured 09:12 (load 2.6) with batched
+# I/O: 1200 ticks in 6.00 s, the emulator decoded 1200/1200, healthy 1001/1001 ticks in the
+# healthy run, but the silent run had 43 unhealthy ticks of 400 before the fault: still FAIL. The shared-socket receive path itself is verified by
 # drivers_socketcan_hil (CanHalReceivesTelemetryWhileSending). Run by hand where vcan exists:
 #   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
 #       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
@@ -47,26 +47,38 @@ add_test(NAME drivers_can_fc_missing_iface
 
 # HIL (b)/(c) closed loop: tests/drivers/can_hal/hil_closed_loop.sh flies `omav_fc --hal can`
 # against can_plant_emulator on vcan0 (through tools/vcan-run; User-Mode Linux here) and checks
-# the files the flight wrote (hil_closed_loop_check.py). Registered by default (label hil,
-# RUN_SERIAL: the guest needs both host cores to itself), about 95 s together:
+# the files the flight wrote (hil_closed_loop_check.py). Registered by default (labels hil and
+# hil-closed-loop, RUN_SERIAL: the guest wants the host to itself), ~80-105 s together:
 #   fly        15 s figure eight: position RMSE within 20 % of omav_sim's, >190 Hz, no failsafe
 #   esc-silent ESC 3 silent 0.2 s after take-off (10 Hz telemetry) -> failsafe actuator_error
-#   link-flap  vcan0 down 0.1 s (+ the guest's `ip` time: ~0.3 s) at 4 s: down counted, write
-#              errors -> actuator failsafe (PD flies on), socket reopened, commands reach the
-#              emulator again, no disarm, rate kept
-#   flood      cangen 500/s random 29-bit frames + 100/s random frames under esc.Status's id
-#              from 1 s to 8 s: rate and tracking kept (RMSE within 50 %), garbage counted
-#   malformed  10 rounds of hand-made esc.Status transfers (bad CRC, toggle error, missing
-#              end, truncated payload): each counted exactly once, tracking kept
-# What made them reliable here (2026-12-12; before, under UML the alloc loop ran 45-184 Hz and
-# fly's RMSE ratio was 1.9-28): batched CAN/UDP I/O (sendmmsg/recvmmsg, one clock read per
-# batch; syscalls per 200 Hz tick in omav_fc's allocation thread ~15 -> ~5.5, in the emulator
-# ~21 -> ~4), the emulator applying commands at their receive time with states stamped with
-# the plant's time and wake-ups phased 1 ms before omav_fc's allocation tick, and the HIL
-# config copy allowing 15 stale periods (the guest's 30-40 ms host-side stalls).
-# Measured 08:56-08:59, load 0.5-0.85: alloc 199-200 Hz, compute p50 224-244 us p99 385-660
-# us, wake p50 100-121 us p99 0.3-2.6 ms; fly ratio 1.034/1.040/1.037; flood 1.082, malformed
-# 1.044; esc-silent failsafe 0.59 s after take-off; link-flap max position error 14-28 mm.
+#              within 1 s, the silent ESC and the write errors counted
+#   link-flap  vcan0 down 0.25 s at 4 s (can_hil flap): link-down counted, write errors ->
+#              actuator failsafe (PD flies on), socket reopened, commands reach the emulator
+#              again, no disarm, position error < 0.5 m, rate kept
+#   flood      from 1 s to 7 s, cangen 500/s random 29-bit frames + 100/s random frames under
+#              esc.Status's id: rate and tracking kept (RMSE within 50 %, no failsafe), each
+#              targeted frame counted as faulty by the reassembler (or as a kernel drop)
+#   malformed  10 rounds (0.4 s apart) of hand-made esc.Status transfers: bad CRC, toggle
+#              error, missing end, truncated payload — each counted exactly once per round,
+#              tracking kept, no failsafe
+# What made them reliable here (2026-12-12). Before (08:32, load 1.7): alloc loop 184 Hz (88
+# overruns, wake p99 17.6 ms), alloc compute p50 553 us, RMSE ratio 1.9; under load 2.3-5:
+# 45-104 Hz. Changes: batched CAN/UDP I/O (sendmmsg/recvmmsg, clock read once per batch or
+# not at all: strace inside the guest counts per 200 Hz tick ~15 -> ~5.5 syscalls in omav_fc's
+# allocation thread and ~21 -> ~4 per wake-up in the emulator); the emulator applies commands
+# at their kernel receive time, stamps states with the plant's time and wakes 1 ms before
+# omav_fc's allocation tick (this took the fly ratio from 1.11-1.30 to 1.03-1.04); the HIL
+# config copy allows 15 stale-state periods (the guest's 30-40 ms host-side stalls); the
+# guest runs SCHED_RR 1 on the host (tools/vcan-run); link flap and floods timed exactly.
+# Measured after, 15 s fly / 10 s faults:
+#   08:56-08:59, load 0.5-0.85: 199-200 Hz, compute p50 224-244 us p99 385-660 us, wake p50
+#     100-121 us p99 0.3-2.6 ms; fly ratio 1.034/1.040/1.037, flood 1.08, malformed 1.04
+#   09:24-09:27 `ctest -L hil -j2`, load 3.1-4.8 (other work on the host): 10/10 passed
+#   09:27-09:29 with two busy host loops + other work, load 4.3-4.6: 5/5 passed; fly 198.9 Hz,
+#     compute p50 384 us p99 677 us, wake p99 1.1 ms, ratio 1.034; link-flap 192.6 Hz; flood
+#     1.074; malformed 1.014; esc-silent failsafe 0.51 s after take-off
+#   Without SCHED_RR on the host, two busy loops made 3-5 of 6 runs fail (184-187 Hz,
+#   ratio 2-2.7). Telemetry 20 Hz (TELEM_HZ=20) flew too (ratio 1.02-1.13 at load 2.5-4.6).
 # -DOMAV_HIL_CLOSED_LOOP_TESTS=OFF leaves them out.
 option(OMAV_HIL_CLOSED_LOOP_TESTS "Register the closed-loop CAN HIL tests (label hil, hil-closed-loop)" ON)
 if(OMAV_HIL_CLOSED_LOOP_TESTS)
