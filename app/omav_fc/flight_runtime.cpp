@@ -161,6 +161,11 @@ void FlightRuntime::nmpc_tick(const runtime::Tick& t) noexcept {
 void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   const std::int64_t now = tick_time_ns(t);
   const double t_s = static_cast<double>(now) * 1e-9;
+
+  // 1. State from the HAL: a new sample goes to the EKF (age-checked, chi-square gated) and,
+  // if its pose was accepted, on to the NMPC (and the PD failsafe). Before take-off (frozen
+  // world, zero command: fusing would "explain" the hover with a disturbance), after a
+  // disarm, and without an observer, every valid sample is forwarded.
   const bool flying = takeoff_s.load(std::memory_order_relaxed) >= 0.0 && fsm_.mode() != FlightMode::kDisarmed;
   hal::StateMeasurement m;
   if (s_.state_input->read_latest(m)) {
