@@ -236,7 +236,13 @@ TEST(DisturbanceEkf, ResyncTakesTheSampleKeepsTheDisturbanceAndFusesTheNextSampl
   RigidBodyState bad = z;
   bad.v_B_m_s.x() = std::nan("");
   EXPECT_FALSE(ekf.resync(bad));
-  EXPECT_EQ(ekf_boxminus(ekf.nominal(), before).norm(), 0.0);
+  // Compared field by field (boxminus of equal states is ~1e-17, not 0, with FMA on aarch64).
+  EXPECT_EQ(ekf.state().p_W_m, before.x.p_W_m);
+  EXPECT_EQ(ekf.state().v_B_m_s, before.x.v_B_m_s);
+  EXPECT_EQ(ekf.state().q_WB.coeffs(), before.x.q_WB.coeffs());
+  EXPECT_EQ(ekf.state().w_B_rad_s, before.x.w_B_rad_s);
+  EXPECT_EQ(ekf.disturbance().df_W_N, before.d.df_W_N);
+  EXPECT_EQ(ekf.disturbance().dtau_B_Nm, before.d.dtau_B_Nm);
 }
 
 }  // namespace
