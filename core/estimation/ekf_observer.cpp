@@ -18,7 +18,6 @@ bool EkfObserver::update(const RigidBodyState& z) noexcept {
 
 bool EkfObserver::update_with_age(const RigidBodyState& z, double age_s) noexcept {
   if (!(age_s <= ekf_.params().max_measurement_age_s)) {  // also a NaN age
-    ++late_;
     ++health_.late;
     pose_ok_ = false;
     return false;

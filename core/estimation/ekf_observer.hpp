@@ -38,11 +38,10 @@ class EkfObserver final : public DisturbanceObserver {
   ObserverHealth health() const noexcept override { return health_; }
 
   const DisturbanceEkf& ekf() const noexcept { return ekf_; }
-  std::uint64_t late_samples() const noexcept { return late_; }
+  std::uint64_t late_samples() const noexcept { return health_.late; }
 
  private:
   DisturbanceEkf ekf_;
-  std::uint64_t late_{0};
   ObserverHealth health_;
   bool pose_ok_{false};
 };

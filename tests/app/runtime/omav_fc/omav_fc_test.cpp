@@ -105,42 +105,54 @@ double attitude_rmse(const json& m) {
                    std::pow(a["roll"].get<double>(), 2));
 }
 
-// Tracking errors from a log.csv (the file both omav_sim and omav_fc write), skipping samples
-// whose time `skip` rejects.
+// A log.csv (the file both omav_sim and omav_fc write): header and complete numeric rows.
+struct LogCsv {
+  std::vector<std::string> head;
+  std::vector<std::vector<double>> rows;
+  std::size_t col(const std::string& n) const {
+    for (std::size_t i = 0; i < head.size(); ++i)
+      if (head[i] == n) return i;
+    ADD_FAILURE() << "no column " << n;
+    return 0;
+  }
+};
+LogCsv read_log(const fs::path& csv) {
+  LogCsv l;
+  std::ifstream in(csv);
+  EXPECT_TRUE(in.good()) << csv;
+  std::string line;
+  std::getline(in, line);
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) l.head.push_back(c);
+  }
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
+    if (v.size() >= l.head.size()) l.rows.push_back(std::move(v));
+  }
+  return l;
+}
+
+// Tracking errors from a log.csv, skipping samples whose time `skip` rejects.
 struct LogErrors {
   std::size_t n_all{0}, n_kept{0};
   double pos_rmse_m{0.0}, att_rmse_deg{0.0};
 };
 template <typename Skip>
 LogErrors log_errors(const fs::path& csv, Skip skip) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) head.push_back(c);
-  }
-  const auto col = [&](const std::string& n) {
-    for (std::size_t i = 0; i < head.size(); ++i)
-      if (head[i] == n) return i;
-    ADD_FAILURE() << "no column " << n << " in " << csv;
-    return std::size_t{0};
-  };
-  const std::size_t it = col("t_s");
-  const std::size_t ip[3] = {col("x_m"), col("y_m"), col("z_m")};
-  const std::size_t ir[3] = {col("x_ref_m"), col("y_ref_m"), col("z_ref_m")};
-  const std::size_t ia[3] = {col("yaw_rad"), col("pitch_rad"), col("roll_rad")};
-  const std::size_t iar[3] = {col("yaw_ref_rad"), col("pitch_ref_rad"), col("roll_ref_rad")};
+  const LogCsv l = read_log(csv);
+  const std::size_t it = l.col("t_s");
+  const std::size_t ip[3] = {l.col("x_m"), l.col("y_m"), l.col("z_m")};
+  const std::size_t ir[3] = {l.col("x_ref_m"), l.col("y_ref_m"), l.col("z_ref_m")};
+  const std::size_t ia[3] = {l.col("yaw_rad"), l.col("pitch_rad"), l.col("roll_rad")};
+  const std::size_t iar[3] = {l.col("yaw_ref_rad"), l.col("pitch_ref_rad"), l.col("roll_ref_rad")};
   LogErrors e;
   double sp = 0.0, sa = 0.0;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
-    if (v.size() < head.size()) continue;
+  for (const auto& v : l.rows) {
     ++e.n_all;
     if (skip(v[it])) continue;
     ++e.n_kept;
@@ -320,31 +332,13 @@ TEST(OmavFc, NanStateEntersFailsafeAndNoNanReachesTheHal) {
 
 // Largest |value| of the named log.csv columns over flight times [t0, t1].
 double max_abs_in_window(const fs::path& csv, const std::vector<std::string>& cols, double t0, double t1) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) head.push_back(c);
-  }
+  const LogCsv l = read_log(csv);
+  const std::size_t it = l.col("t_s");
   std::vector<std::size_t> idx;
-  std::size_t it = head.size();
-  for (std::size_t i = 0; i < head.size(); ++i) {
-    if (head[i] == "t_s") it = i;
-    for (const auto& c : cols)
-      if (head[i] == c) idx.push_back(i);
-  }
-  EXPECT_EQ(idx.size(), cols.size()) << csv;
-  EXPECT_LT(it, head.size()) << csv;
+  for (const auto& c : cols) idx.push_back(l.col(c));
   double mx = 0.0;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
-    if (v.size() < head.size() || v[it] < t0 || v[it] > t1) continue;
+  for (const auto& v : l.rows) {
+    if (v[it] < t0 || v[it] > t1) continue;
     for (std::size_t i : idx) mx = std::max(mx, std::abs(v[i]));
   }
   return mx;
