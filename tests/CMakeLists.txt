@@ -14,6 +14,11 @@ set(OMAV_TEST_LIBS_drivers omav_drivers)
 set(OMAV_TEST_LIBS_sim_hal omav_sim_hal)
 set(OMAV_TEST_LIBS_app omav_app_libs)
 
+# Test executables whose cases must not run at the same time (ctest RESOURCE_LOCK). The
+# omav_fc end-to-end cases fly real-time SCHED_FIFO threads pinned to CPU0/CPU1: two at once
+# disturb each other's timing, and the cpu-freeze fault holds CPU0 for 100 ms.
+set(OMAV_TEST_RESOURCE_LOCK_app_runtime_omav_fc_omav_fc_test rt_cpus)
+
 # omav_add_gtest(<source> <libs...>): one executable per test file.
 function(omav_add_gtest src)
   file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
@@ -23,7 +28,12 @@ function(omav_add_gtest src)
   target_link_libraries(${_name} PRIVATE ${ARGN} omav_test_support GTest::gtest_main Threads::Threads)
   target_compile_definitions(${_name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               OMAV_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+  if(DEFINED OMAV_TEST_RESOURCE_LOCK_${_name})
+    gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit"
+                         RESOURCE_LOCK ${OMAV_TEST_RESOURCE_LOCK_${_name}})
+  else()
+    gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+  endif()
 endfunction()
 
 # tests/core/<sub>/ link only omav_core_<sub> (a folder's tests build without the others).
