@@ -15,8 +15,8 @@ AllocationTask::AllocationTask(Allocator& allocator, hal::ActuatorOutput& output
   }
 }
 
-AllocationTickResult AllocationTask::step(std::int64_t now_ns, const WrenchTrajectory& traj, bool armed) noexcept {
-  const double t_s = static_cast<double>(now_ns) * 1e-9;
+AllocationTickResult AllocationTask::step(std::int64_t now_ns, double t_s, const WrenchTrajectory& traj,
+                                          bool armed) noexcept {
   if (!traj.valid) {
     // Nothing to apply yet: repeat the previous command (disarmed until the first one).
     AllocationTickResult r;
@@ -30,9 +30,7 @@ AllocationTickResult AllocationTask::step(std::int64_t now_ns, const WrenchTraje
     r.alloc = last_alloc_;
     return r;
   }
-  const double tau = t_s - traj.t0_s;
-  const Vec6 wdot = (tau >= 0.0 && tau <= traj.segment_s) ? traj.wdot : Vec6::Zero();
-  return step_wrench(now_ns, traj.at(t_s), wdot, armed);
+  return step_wrench(now_ns, traj.at(t_s), traj.rate_at(t_s), armed);
 }
 
 AllocationTickResult AllocationTask::step_wrench(std::int64_t now_ns, const Wrench& w, const Vec6& wdot,
@@ -40,6 +38,7 @@ AllocationTickResult AllocationTask::step_wrench(std::int64_t now_ns, const Wren
   AllocationTickResult r;
   ++n_.ticks;
   r.w_cmd = w;
+  r.wdot_applied = wdot;
   const auto prev_tilt = last_cmd_.tilt_rad;
   AllocationResult a = last_alloc_;
   if (!alloc_.allocate(w, wdot, a)) {

@@ -1,7 +1,7 @@
 #pragma once
-// The 200 Hz allocation step, the same code in omav_sim and omav_fc: evaluate the wrench
-// trajectory at this tick (w(t) = w0 + ẇ (t − t0), see the NMPC issue), allocate it (eq. 6-8),
-// write the actuator command to the HAL. A non-finite wrench never reaches the HAL: the
+// The 200 Hz allocation inside FlightStep::allocate(): evaluate the wrench trajectory at
+// this tick (w(t) = w0 + ẇ (t − t0), ẇ only inside its segment: WrenchTrajectory::rate_at),
+// allocate it (eq. 6-8), write the actuator command to the HAL. Times are flight time. A non-finite wrench never reaches the HAL: the
 // previous command is repeated and the event counted. step() is noexcept and allocation-free.
 #include <cstdint>
 
@@ -13,6 +13,7 @@ namespace omav::flight {
 
 struct AllocationTickResult {
   Wrench w_cmd;                  // the wrench allocated this tick (before saturation scaling)
+  Vec6 wdot_applied{Vec6::Zero()};  // its rate as applied (eq. 8 input; zero outside a segment)
   AllocationResult alloc;        // tilt angles, rotor speeds, eq. 8 tilt rates, saturation
   hal::ActuatorCommand cmd;      // what was written
   hal::OutputStatus output{hal::OutputStatus::kOk};
@@ -31,10 +32,11 @@ class AllocationTask {
  public:
   AllocationTask(Allocator& allocator, hal::ActuatorOutput& output, double period_s) noexcept;
 
-  /// Allocate the trajectory's wrench at now and write it. armed=false sends zero speeds.
-  AllocationTickResult step(std::int64_t now_ns, const WrenchTrajectory& traj, bool armed) noexcept;
-  /// Allocate and write a wrench directly (PD failsafe inside the allocation thread).
-  AllocationTickResult step_wrench(std::int64_t now_ns, const Wrench& w, const Vec6& wdot, bool armed) noexcept;
+  /// Allocate the trajectory's wrench at flight time t_s and write the command stamped
+  /// stamp_ns (runtime time). armed=false sends zero speeds.
+  AllocationTickResult step(std::int64_t stamp_ns, double t_s, const WrenchTrajectory& traj, bool armed) noexcept;
+  /// Allocate and write a wrench directly (PD failsafe, hover hold, idle).
+  AllocationTickResult step_wrench(std::int64_t stamp_ns, const Wrench& w, const Vec6& wdot, bool armed) noexcept;
 
   const AllocationTaskCounters& counters() const noexcept { return n_; }
   const hal::ActuatorCommand& last_command() const noexcept { return last_cmd_; }

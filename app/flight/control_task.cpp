@@ -1,15 +1,10 @@
 #include "app/flight/control_task.hpp"
 
-#include <chrono>
 #include <cmath>
 
-namespace omav::flight {
+#include "hal/time_base.hpp"
 
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) noexcept {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
+namespace omav::flight {
 
 bool state_is_finite(const RigidBodyState& x) noexcept {
   return x.p_W_m.allFinite() && x.v_B_m_s.allFinite() && x.q_WB.coeffs().allFinite() &&
@@ -31,8 +26,7 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
     r.status = ControllerStatus::kInvalidInput;
     return r;
   }
-  const double age_s = static_cast<double>(now_ns - m.stamp_ns) * 1e-9;
-  if (age_s > p_.max_state_age_s || age_s < -p_.period_s) {
+  if (classify_age(now_ns, m.stamp_ns, p_.age) != SampleAge::kFresh) {
     ++n_.stale_state;
     r.status = ControllerStatus::kInvalidInput;
     return r;
@@ -43,7 +37,7 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
   // The plan starts where its x0 was measured: at the sample's stamp (= now in lock-step; in
   // real time up to one allocation period earlier), so the allocation, which applies the
   // wrench due at its own tick, never treats an older state as the current one.
-  const double t_s = static_cast<double>(m.stamp_ns) * 1e-9;
+  const double t_s = hal::flight_time_s(m.stamp_ns, origin_ns_);
   ControllerInput in;
   in.t_s = t_s;
   in.x = m.x;
@@ -56,10 +50,11 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
     needs_reset_ = false;
   }
 
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t t0 = stopwatch_ ? stopwatch_->now_ns() : 0;
   WrenchTrajectory next;
   r.status = ctrl_->compute(in, next);
-  r.compute_s = seconds_since(t0);
+  const std::int64_t t1 = stopwatch_ ? stopwatch_->now_ns() : 0;
+  r.compute_s = hal::ns_to_s(t1 - t0);
   const bool usable = next.valid && next.w0.stacked().allFinite() && next.wdot.allFinite() &&
                       (r.status == ControllerStatus::kOk || r.status == ControllerStatus::kNotConverged ||
                        r.status == ControllerStatus::kFailed);
@@ -70,9 +65,8 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
   }
   if (r.status != ControllerStatus::kOk) ++n_.controller_errors;
 
-  const auto t1 = std::chrono::steady_clock::now();
   ctrl_->prepare(t_s + p_.period_s);
-  r.prepare_s = seconds_since(t1);
+  r.prepare_s = hal::ns_to_s((stopwatch_ ? stopwatch_->now_ns() : 0) - t1);
   return r;
 }
 

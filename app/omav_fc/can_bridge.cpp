@@ -8,19 +8,16 @@
 
 namespace omav::fc {
 
-std::int64_t MonotonicClock::now_ns() const noexcept { return runtime::monotonic_ns(); }
-
 bool RuntimeStateInput::read_latest(hal::StateMeasurement& out) noexcept {
-  if (tb_ == nullptr) return false;
+  if (tb_ == nullptr || !tb_->valid()) return false;
   if (!in_.read_latest(out)) return false;
-  out.stamp_ns -= tb_->t0_ns();  // sender's CLOCK_MONOTONIC → runtime time
+  out.stamp_ns = tb_->runtime_from_monotonic(out.stamp_ns);  // sender's CLOCK_MONOTONIC → runtime time
   return true;
 }
 
 std::int64_t CommandMonotonicClock::now_ns(const hal::ActuatorCommand& cmd) const noexcept {
-  if (!enabled_ || cmd.stamp_ns <= 0) return -1;
-  const std::int64_t t0 = tb_.t0_ns();
-  return t0 > 0 ? cmd.stamp_ns + t0 : -1;
+  if (tb_ == nullptr || !tb_->valid() || cmd.stamp_ns <= 0) return -1;
+  return tb_->monotonic_from_runtime(cmd.stamp_ns);
 }
 
 bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint16_t state_port,
@@ -52,11 +49,7 @@ bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint1
   return true;
 }
 
-void CanBridge::apply(FlightSetup& s) noexcept {
-  s.sim = nullptr;
-  s.state_input = &state_;
-  s.actuator_output = &can_.output();
-}
+hal::ActuatorOutput& CanBridge::actuator_output() noexcept { return can_.output(); }
 
 void CanBridge::close() {
   can_.close();

@@ -5,13 +5,14 @@
 // runtime's failsafe as actuator write errors), state input = drivers/udp_state::UdpStateInput
 // (samples from sim_hal/programs/can_plant_emulator, or any sender of state_packet.hpp).
 //
-// Time bases: the CanHal clock is absolute CLOCK_MONOTONIC (as CanHal requires); the state
-// packets are stamped with the sender's CLOCK_MONOTONIC, and the runtime compares stamps with
-// its own time (monotonic − FlightRuntime::t0_ns()), so RuntimeStateInput subtracts t0.
+// Time bases (hal/time_base.hpp): the CanHal clock is absolute CLOCK_MONOTONIC (as CanHal
+// requires); the state packets are stamped with the sender's CLOCK_MONOTONIC and moved into
+// runtime time by the runtime's TimeBase (saturating: a forged stamp cannot wrap).
 //
 //   fc::CanBridge can;
 //   if (!can.open(cfg, iface, port, &err, &warn)) ... (start-up: allocates, syscalls, thread)
-//   can.apply(setup);  fc::FlightRuntime rt(setup);  can.bind(rt);  rt.start(...)
+//   setup.state_input = &can.state_input(); (actuator_output() behind the fault wrapper)
+//   fc::FlightRuntime rt(setup);  can.bind(rt.time_base());  rt.start(...)
 //
 // Real-time paths (state_input().read_latest, actuator_output().write) are noexcept, never
 // block and never allocate; summary() is for the non-RT telemetry thread.
@@ -21,25 +22,13 @@
 #include <nlohmann/json.hpp>
 
 #include "app/config/can_config.hpp"
-#include "app/omav_fc/flight_runtime.hpp"
+#include "app/runtime/rt_clock.hpp"
 #include "drivers/can_hal/can_hal.hpp"
 #include "drivers/udp_state/udp_state.hpp"
-#include "hal/clock.hpp"
+#include "hal/state_input.hpp"
+#include "hal/time_base.hpp"
 
 namespace omav::fc {
-
-/// Absolute CLOCK_MONOTONIC (the time base CanHal requires). Real-time safe.
-class MonotonicClock final : public hal::Clock {
- public:
-  std::int64_t now_ns() const noexcept override;
-};
-
-/// Where the runtime's t = 0 lies on CLOCK_MONOTONIC (valid once the runtime's loops run).
-class TimeBase {
- public:
-  virtual ~TimeBase() = default;
-  virtual std::int64_t t0_ns() const noexcept = 0;
-};
 
 /// UdpStateInput with stamps moved into the runtime's time base (stamp − t0). Before bind()
 /// no sample is delivered (the runtime's t0 is not known yet). One reader thread only.
@@ -47,12 +36,12 @@ class TimeBase {
 class RuntimeStateInput final : public hal::StateInput {
  public:
   explicit RuntimeStateInput(drivers::udp_state::UdpStateInput& in) noexcept : in_(in) {}
-  void bind(const TimeBase& tb) noexcept { tb_ = &tb; }
+  void bind(const hal::TimeBase& tb) noexcept { tb_ = &tb; }
   bool read_latest(hal::StateMeasurement& out) noexcept override;
 
  private:
   drivers::udp_state::UdpStateInput& in_;
-  const TimeBase* tb_{nullptr};
+  const hal::TimeBase* tb_{nullptr};
 };
 
 /// The CAN HAL's "now" for a command without a clock read (each clock_gettime is a syscall
@@ -61,13 +50,11 @@ class RuntimeStateInput final : public hal::StateInput {
 /// runtime's time base exists or for an unstamped command. Real-time safe.
 class CommandMonotonicClock final : public drivers::can_hal::CommandClock {
  public:
-  explicit CommandMonotonicClock(const TimeBase& tb) noexcept : tb_(tb) {}
   std::int64_t now_ns(const hal::ActuatorCommand& cmd) const noexcept override;
-  void enable() noexcept { enabled_ = true; }
+  void bind(const hal::TimeBase& tb) noexcept { tb_ = &tb; }
 
  private:
-  const TimeBase& tb_;
-  bool enabled_{false};
+  const hal::TimeBase* tb_{nullptr};
 };
 
 class CanBridge {
@@ -77,13 +64,13 @@ class CanBridge {
   /// down, the socket cannot be opened or the UDP port cannot be bound.
   bool open(config::CanConfig cfg, const std::string& iface, std::uint16_t state_port, std::string* error,
             std::string* warning);
-  /// Point the FlightSetup at the CAN output and UDP state input (no simulated world).
-  void apply(FlightSetup& s) noexcept;
-  /// After constructing the runtime, before start(): the state time base.
-  void bind(const FlightRuntime& rt) noexcept {
-    tb_.rt = &rt;
-    state_.bind(tb_);
-    cmd_clock_.enable();
+  /// The HAL: DroneCAN actuator output and the UDP state input (runtime-time stamps).
+  hal::ActuatorOutput& actuator_output() noexcept;
+  hal::StateInput& state_input() noexcept { return state_; }
+  /// After constructing the runtime, before start(): the runtime's time base.
+  void bind(const hal::TimeBase& tb) noexcept {
+    state_.bind(tb);
+    cmd_clock_.bind(tb);
   }
   void close();
 
@@ -94,13 +81,8 @@ class CanBridge {
   const std::string& iface() const noexcept { return iface_; }
 
  private:
-  struct RuntimeTimeBase final : TimeBase {
-    const FlightRuntime* rt{nullptr};
-    std::int64_t t0_ns() const noexcept override { return rt->t0_ns(); }
-  };
-  MonotonicClock clock_;
-  RuntimeTimeBase tb_;
-  CommandMonotonicClock cmd_clock_{tb_};
+  runtime::MonotonicClock clock_;
+  CommandMonotonicClock cmd_clock_;
   drivers::can_hal::CanHal can_;
   drivers::udp_state::UdpStateInput udp_;
   RuntimeStateInput state_;

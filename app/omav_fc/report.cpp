@@ -26,11 +26,11 @@ nlohmann::json buckets(const runtime::HistogramSnapshot& h) {
   return b;
 }
 // Wake-ups later than the spike threshold, in flight time (s since take-off).
-nlohmann::json spikes(const runtime::LoopHealth& h, std::int64_t t0_ns, double takeoff_s) {
+nlohmann::json spikes(const runtime::LoopHealth& h, const hal::TimeBase& tb, double takeoff_s) {
   nlohmann::json a = nlohmann::json::array();
   const auto n = std::min<std::uint32_t>(h.spikes.load(), runtime::LoopHealth::kMaxSpikes);
   for (std::uint32_t k = 0; k < n; ++k)
-    a.push_back({{"t_s", static_cast<double>(h.spike_release_ns[k].load() - t0_ns) * 1e-9 - takeoff_s},
+    a.push_back({{"t_s", hal::ns_to_s(tb.runtime_from_monotonic(h.spike_release_ns[k].load())) - takeoff_s},
                  {"latency_ms", static_cast<double>(h.spike_latency_ns[k].load()) * 1e-6}});
   return a;
 }
@@ -43,12 +43,11 @@ nlohmann::json quantiles(const runtime::HistogramSnapshot& h) {
 }
 }  // namespace
 
-std::string status_line(const FlightRuntime& rt, double t_s) {
+std::string status_line(const FlightRuntime& rt, const flight::FlightStatus& st, double t_s) {
   char buf[256];
   std::string s;
   std::snprintf(buf, sizeof buf, "[omav_fc] t=%6.1fs mode=%s src=%s", t_s,
-                runtime::to_string(static_cast<runtime::FlightMode>(rt.mode.load())),
-                runtime::to_string(static_cast<runtime::ControlSource>(rt.source.load())));
+                flight::to_string(st.alloc.mode), flight::to_string(st.alloc.source));
   s += buf;
   for (int i = 0; i < 3; ++i) {
     const ThreadInfo& ti = *threads_of(rt, i);
@@ -63,12 +62,12 @@ std::string status_line(const FlightRuntime& rt, double t_s) {
     s += buf;
   }
   std::snprintf(buf, sizeof buf, " | state new=%llu withheld=%llu ekf acc/rej/late/resync=%llu/%llu/%llu/%llu",
-                static_cast<unsigned long long>(rt.samples_new.load()),
-                static_cast<unsigned long long>(rt.samples_withheld.load()),
-                static_cast<unsigned long long>(rt.observer_accepted.load()),
-                static_cast<unsigned long long>(rt.observer_rejected.load()),
-                static_cast<unsigned long long>(rt.observer_late.load()),
-                static_cast<unsigned long long>(rt.observer_resyncs.load()));
+                static_cast<unsigned long long>(st.alloc.samples_new),
+                static_cast<unsigned long long>(st.alloc.samples_withheld),
+                static_cast<unsigned long long>(st.alloc.observer.accepted),
+                static_cast<unsigned long long>(st.alloc.observer.rejected),
+                static_cast<unsigned long long>(st.alloc.observer.late),
+                static_cast<unsigned long long>(st.alloc.observer.resyncs));
   s += buf;
   std::snprintf(buf, sizeof buf, " | rt_heap=%llu rt_locks=%llu",
                 static_cast<unsigned long long>(rt.alloc.slot.allocations.load() +
@@ -88,14 +87,14 @@ std::string health_csv_header() {
                           "cmp_p50_us", "cmp_p99_us", "cmp_max_us", "heap", "locks"})
       h += std::string(",") + n + "_" + f;
   h += ",samples_new,samples_withheld,ekf_accepted,ekf_rejected,ekf_late,ekf_resyncs";
+  h += ",withheld_invalid,withheld_stale,withheld_future,withheld_gate,reason,nmpc_bad_streak,control_refused";
   return h;
 }
 
-std::string health_csv_row(const FlightRuntime& rt, double t_s) {
+std::string health_csv_row(const FlightRuntime& rt, const flight::FlightStatus& st, double t_s) {
   char buf[512];
   std::snprintf(buf, sizeof buf, "%.3f,%s,%s", t_s,
-                runtime::to_string(static_cast<runtime::FlightMode>(rt.mode.load())),
-                runtime::to_string(static_cast<runtime::ControlSource>(rt.source.load())));
+                flight::to_string(st.alloc.mode), flight::to_string(st.alloc.source));
   std::string row = buf;
   for (int i = 0; i < 3; ++i) {
     const ThreadInfo& ti = *threads_of(rt, i);
@@ -109,18 +108,27 @@ std::string health_csv_row(const FlightRuntime& rt, double t_s) {
                   static_cast<unsigned long long>(ti.slot.lock_calls.load()));
     row += buf;
   }
-  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%llu,%llu", static_cast<unsigned long long>(rt.samples_new.load()),
-                static_cast<unsigned long long>(rt.samples_withheld.load()),
-                static_cast<unsigned long long>(rt.observer_accepted.load()),
-                static_cast<unsigned long long>(rt.observer_rejected.load()),
-                static_cast<unsigned long long>(rt.observer_late.load()),
-                static_cast<unsigned long long>(rt.observer_resyncs.load()));
+  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%llu,%llu", static_cast<unsigned long long>(st.alloc.samples_new),
+                static_cast<unsigned long long>(st.alloc.samples_withheld),
+                static_cast<unsigned long long>(st.alloc.observer.accepted),
+                static_cast<unsigned long long>(st.alloc.observer.rejected),
+                static_cast<unsigned long long>(st.alloc.observer.late),
+                static_cast<unsigned long long>(st.alloc.observer.resyncs));
+  row += buf;
+  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%s,%d,%llu",
+                static_cast<unsigned long long>(st.alloc.withheld_invalid),
+                static_cast<unsigned long long>(st.alloc.withheld_stale),
+                static_cast<unsigned long long>(st.alloc.withheld_future),
+                static_cast<unsigned long long>(st.alloc.withheld_gate), flight::to_string(st.alloc.reason),
+                st.alloc.nmpc_bad_streak, static_cast<unsigned long long>(st.control.refused_inputs));
   row += buf;
   return row;
 }
 
-nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
+nlohmann::json runtime_summary(const FlightRuntime& rt, const flight::FlightStatus& st, bool sim) {
   nlohmann::json j;
+  const flight::AllocationStatus& a = st.alloc;
+  const double takeoff_s = a.flight > 0 ? hal::ns_to_s(a.takeoff_ns) : -1.0;  // runtime time
   j["hal"] = sim ? "sim" : "none";
   nlohmann::json th = nlohmann::json::object();
   for (int i = 0; i < 3; ++i) {
@@ -143,7 +151,7 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
         {"wake_latency_at_or_above_period", h->wake_latency.count_at_or_above_us(ti.health.period_ns / 1000)},
         {"compute_us", quantiles(h->compute)},
         {"wake_latency_hist_us", buckets(h->wake_latency)},
-        {"latency_spikes", spikes(ti.health, rt.t0_ns(), rt.takeoff_s.load())},
+        {"latency_spikes", spikes(ti.health, rt.time_base(), takeoff_s)},
         {"heap_allocations_after_arm", ti.slot.allocations.load()},
         {"lock_acquisitions_after_arm", ti.slot.lock_calls.load()},
     };
@@ -153,32 +161,39 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, bool sim) {
                   {"allocations_after_arm_all_threads", runtime::rt_monitor::allocations_since_arm()},
                   {"locks_after_arm_all_threads", runtime::rt_monitor::locks_since_arm()}};
   j["failsafe"] = {
-      {"final_mode", runtime::to_string(static_cast<runtime::FlightMode>(rt.mode.load()))},
-      {"reason", runtime::to_string(static_cast<runtime::FailsafeReason>(rt.reason.load()))},
-      {"transitions", rt.transitions.load()},
-      {"recoveries", rt.recoveries.load()},
-      {"takeoff_s", rt.takeoff_s.load()},
-      {"nmpc_ticks", rt.nmpc_ticks.load()},
-      {"pd_ticks", rt.pd_ticks.load()},
-      {"hover_hold_ticks", rt.hold_ticks.load()},
-      {"zero_ticks", rt.zero_ticks.load()},
-      {"blocked_nonfinite_commands", rt.blocked_commands.load()},
-      {"nonfinite_commands_to_hal", rt.nan_commands_to_hal.load()},
-      {"output_errors", rt.output_errors.load()},
-      {"last_tracking_t_s", rt.last_tracking_t_s.load()},
+      {"final_mode", flight::to_string(a.mode)},
+      {"reason", flight::to_string(a.reason)},
+      {"transitions", a.transitions},
+      {"recoveries", a.recoveries},
+      {"rejected_commands", a.rejected_commands},
+      {"takeoff_s", takeoff_s},
+      {"nmpc_ticks", a.nmpc_ticks},
+      {"pd_ticks", a.pd_ticks},
+      {"hover_hold_ticks", a.hold_ticks},
+      {"idle_ticks", a.idle_ticks},
+      {"zero_ticks", a.zero_ticks},
+      {"blocked_nonfinite_commands", a.blocked_commands},
+      {"nonfinite_commands_to_hal", a.nan_commands_to_hal},
+      {"output_errors", a.output_errors},
+      {"last_tracking_t_s", a.last_nmpc_ns >= 0 ? hal::ns_to_s(a.last_nmpc_ns) : -1.0},
   };
   // State samples through the allocation thread's observer gate (what reaches the NMPC).
-  j["state_input"] = {{"samples_new", rt.samples_new.load()},
-                      {"withheld", rt.samples_withheld.load()},
-                      {"observer_accepted", rt.observer_accepted.load()},
-                      {"observer_rejected", rt.observer_rejected.load()},
-                      {"observer_late", rt.observer_late.load()},
-                      {"observer_resyncs", rt.observer_resyncs.load()}};
-  const auto& cc = rt.control_counters();
+  j["state_input"] = {{"samples_new", a.samples_new},
+                      {"withheld", a.samples_withheld},
+                      {"withheld_invalid", a.withheld_invalid},
+                      {"withheld_stale", a.withheld_stale},
+                      {"withheld_future", a.withheld_future},
+                      {"withheld_gate", a.withheld_gate},
+                      {"observer_accepted", st.alloc.observer.accepted},
+                      {"observer_rejected", st.alloc.observer.rejected},
+                      {"observer_late", st.alloc.observer.late},
+                      {"observer_resyncs", st.alloc.observer.resyncs}};
+  const auto& cc = st.control.counters;
   j["control_task"] = {{"ticks", cc.ticks}, {"no_state", cc.no_state}, {"stale_state", cc.stale_state},
                        {"invalid_state", cc.invalid_state}, {"controller_errors", cc.controller_errors},
-                       {"unusable_outputs", cc.unusable_outputs}};
-  const auto& ac = rt.allocation_counters();
+                       {"unusable_outputs", cc.unusable_outputs}, {"refused_inputs", st.control.refused_inputs},
+                       {"missed", st.control.missed}, {"overruns", st.control.overruns}};
+  const auto& ac = a.allocation;
   j["allocation_task"] = {{"ticks", ac.ticks}, {"saturated", ac.saturated}, {"rejected", ac.rejected},
                           {"output_errors", ac.output_errors}};
   j["log_dropped"] = rt.log_dropped();

@@ -1,17 +1,15 @@
 #include "app/omav_fc/sim_bridge.hpp"
 
-#include <limits>
-
 #include "app/runtime/periodic_loop.hpp"
 
 namespace omav::fc {
 
-SimWorld::SimWorld(sim::Plant& plant, double state_rate_hz, const FaultPlan& faults) noexcept
+SimWorld::SimWorld(sim::Plant& plant, double state_rate_hz, const faults::FaultPlan& faults) noexcept
     : plant_(plant),
       faults_(faults),
       state_period_ns_(static_cast<std::int64_t>(1e9 / state_rate_hz + 0.5)),
       state_in_(meas_),
-      act_out_(cmd_, plant_now_ns_, faults.actuator_error_at_s) {}
+      act_out_(cmd_) {}
 
 bool SimWorld::StateIn::read_latest(hal::StateMeasurement& out) noexcept {
   if (b_.update()) has_ = true;
@@ -21,8 +19,6 @@ bool SimWorld::StateIn::read_latest(hal::StateMeasurement& out) noexcept {
 }
 
 hal::OutputStatus SimWorld::ActOut::write(const hal::ActuatorCommand& cmd) noexcept {
-  const double t_s = static_cast<double>(now_ns_.load(std::memory_order_relaxed)) * 1e-9;  // flight time
-  if (error_at_s_ >= 0.0 && t_s > 0.0 && t_s >= error_at_s_) return hal::OutputStatus::kBusError;
   b_.write(cmd);
   return hal::OutputStatus::kOk;
 }
@@ -31,7 +27,7 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
   if (!released_) {
     const std::int64_t to = takeoff_ns_.load(std::memory_order_acquire);
     if (to >= 0 && t_ns >= to) {
-      // Plant time 0 = take-off, already on the sample grid (release_rt): the samples fall on
+      // Plant time 0 = take-off, already on the sample grid (release_at): the samples fall on
       // the sim thread's ticks at phase 0 (and the allocation, phased after it, reads them fresh).
       released_ = true;
       offset_ns_ = to;
@@ -57,27 +53,15 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
     if (cmd_.read(cmd)) plant_.set_command(cmd);
     plant_.step();
     steps_.fetch_add(1, std::memory_order_relaxed);
-    const std::int64_t now = plant_.time_ns();
-    plant_now_ns_.store(now, std::memory_order_relaxed);
-    if (now >= next_sample_ns_) {
+    if (plant_.time_ns() >= next_sample_ns_) {
       next_sample_ns_ += state_period_ns_;
-      const double t_s = static_cast<double>(now) * 1e-9;
-      const bool stale = faults_.state_stale_at_s >= 0.0 && t_s >= faults_.state_stale_at_s;
-      if (!stale) {
-        hal::StateMeasurement m = plant_.measure();
-        m.stamp_ns += offset_ns_;
-        if (faults_.state_nan_at_s >= 0.0 && t_s >= faults_.state_nan_at_s)
-          m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN();
-        if (jump_samples_left_ > 0 && faults_.state_jump_at_s >= 0.0 && t_s >= faults_.state_jump_at_s) {
-          --jump_samples_left_;  // outliers (a glitch of the motion-capture system)
-          m.x.p_W_m.x() += faults_.state_jump_m;
-        }
-        meas_.write(m);
-        samples_.fetch_add(1, std::memory_order_relaxed);
-      }
+      hal::StateMeasurement m = plant_.measure();
+      m.stamp_ns += offset_ns_;  // plant time → runtime time
+      meas_.write(m);
+      samples_.fetch_add(1, std::memory_order_relaxed);
     }
   }
-  SimTruth& tr = truth_.back();
+  flight::PlantTruth& tr = truth_.back();
   tr.t_s = plant_.time_s();
   tr.x = plant_.state();
   tr.tilt_rad = plant_.tilt_rad();

@@ -7,6 +7,7 @@
 
 #include "app/config/config_error.hpp"
 #include "app/config/scenario_config.hpp"
+#include "app/faults/fault_plan.hpp"
 #include "app/flight/controller_factory.hpp"
 #include "app/omav_sim/sim_runner.hpp"
 
@@ -25,11 +26,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(flight::controller_names()));
   app.add_option("--disturbance", disturbance, "default: the configured disturbances and model mismatch; off: none")
       ->check(CLI::IsMember({"default", "off"}));
-  auto* dur = app.add_option("--duration", duration, "duration [s] (default: the scenario's)")->check(CLI::PositiveNumber);
+  auto* dur = app.add_option("--duration", duration, "duration [s], finite and > 0 (default: the scenario's)");
   auto* sd = app.add_option("--seed", seed, "random seed (default: sim.seed)");
   app.add_option("--out", out_dir, "output folder for log.csv and metrics.json");
-  std::vector<std::string> faults;
-  app.add_option("--fault", faults, "inject a corrupted state sample: nan@T, jump@T:METRES, attitude@T:DEGREES (repeatable)");
+  std::vector<std::string> fault_specs;
+  app.add_option("--fault", fault_specs, faults::fault_help());
   std::vector<std::string> overrides;
   app.add_option("--set", overrides, "override a config value, e.g. --set nmpc.apply=zoh (repeatable)");
   CLI11_PARSE(app, argc, argv);
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
   if (*dur) opt.duration_s = duration;
   if (*sd) opt.seed = seed;
   try {
-    for (const auto& f : faults) opt.faults.push_back(simrun::parse_fault(f));
+    for (const auto& f : fault_specs) faults::add_fault(f, opt.faults);
     config::YamlNode root = config::YamlNode::load_file(config_file);
     for (const auto& o : overrides) root.set_override(o);
     simrun::SimRun run = simrun::run_simulation(root, opt);

@@ -1,18 +1,24 @@
 #include "app/omav_sim/sim_runner.hpp"
 
 #include <cmath>
-#include <limits>
 #include <stdexcept>
+#include <vector>
 
+#include "app/config/pd_config.hpp"
+#include "app/config/runtime_config.hpp"
 #include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
-#include "app/flight/allocation_task.hpp"
-#include "app/flight/control_task.hpp"
+#include "app/faults/failing_controller.hpp"
+#include "app/faults/faulty_output.hpp"
+#include "app/faults/sample_faults.hpp"
 #include "app/flight/controller_factory.hpp"
-#include "app/flight/gated_state_input.hpp"
-#include "sim_hal/sim_hal_adapters.hpp"
+#include "app/flight/flight_step.hpp"
+#include "app/runtime/rt_clock.hpp"
+#include "core/control/pd_controller.hpp"
 #include "core/reference/state_on_reference.hpp"
+#include "hal/time_base.hpp"
+#include "sim_hal/sim_hal_adapters.hpp"
 
 namespace omav::simrun {
 
@@ -24,29 +30,17 @@ long divisor(double base_hz, double rate_hz, const char* what) {
     throw std::invalid_argument(std::string(what) + " must divide the physics rate");
   return n;
 }
-}  // namespace
 
-StateFault parse_fault(const std::string& spec) {
-  const auto at = spec.find('@');
-  if (at == std::string::npos) throw std::invalid_argument("fault '" + spec + "': expected KIND@T[:MAGNITUDE]");
-  const std::string kind = spec.substr(0, at);
-  const std::string rest = spec.substr(at + 1);
-  const auto colon = rest.find(':');
-  StateFault f;
-  try {
-    f.t_s = std::stod(rest.substr(0, colon));
-    if (colon != std::string::npos) f.magnitude = std::stod(rest.substr(colon + 1));
-  } catch (const std::exception&) {
-    throw std::invalid_argument("fault '" + spec + "': expected numbers in KIND@T[:MAGNITUDE]");
-  }
-  if (kind == "nan") f.kind = StateFault::Kind::kNaN;
-  else if (kind == "jump") f.kind = StateFault::Kind::kPositionJump;
-  else if (kind == "attitude") f.kind = StateFault::Kind::kAttitudeJump;
-  else throw std::invalid_argument("fault '" + spec + "': kind must be nan, jump or attitude");
-  if (f.kind != StateFault::Kind::kNaN && colon == std::string::npos)
-    throw std::invalid_argument("fault '" + spec + "': " + kind + " needs a magnitude (KIND@T:MAGNITUDE)");
-  return f;
+flight::PlantTruth truth_of(const sim::Plant& plant) {
+  flight::PlantTruth t;
+  t.t_s = plant.time_s();
+  t.x = plant.state();
+  t.tilt_rad = plant.tilt_rad();
+  t.tilt_rate_rad_s = plant.tilt_rate_rad_s();
+  t.d = plant.disturbance();
+  return t;
 }
+}  // namespace
 
 SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
                       void (*loop_hook)(bool, void*), void* hook_ctx) {
@@ -56,37 +50,45 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   if (opt.seed) pp.seed = *opt.seed;
   config::Scenario sc = config::parse_scenario(root, opt.scenario);
   const double duration = opt.duration_s ? *opt.duration_s : sc.duration_s;
-  if (!(duration > 0.0)) throw std::invalid_argument("duration must be positive");
+  if (!std::isfinite(duration) || !(duration > 0.0) || duration > 1e6)
+    throw std::invalid_argument("duration must be finite, > 0 s and <= 1e6 s");
 
   const std::string cname = opt.controller.empty() ? flight::default_controller_name() : opt.controller;
   flight::ControllerStack stack = flight::make_controller(cname, {root, vehicle});
+  faults::FailingController controller(*stack.controller, opt.faults.nmpc_fail_at_s);
+  PdController pd(vehicle.body, config::parse_pd(root), vehicle.limits);
 
   sim::Plant plant(pp);
-  sim::SimActuatorOutput output(plant);
+  sim::SimActuatorOutput plant_output(plant);
+  faults::FaultyOutput output(plant_output, opt.faults.actuator_error_at_s);
   sim::SimStateInput state_in(plant);
   Allocator allocator(vehicle.geometry);
+  faults::SampleFaults sample_faults(opt.faults);
 
   const long per_state = divisor(pp.physics_rate_hz, pp.state_rate_hz, "sim.state_rate_hz");
   const long per_ctrl = divisor(pp.physics_rate_hz, opt.control_rate_hz, "control rate");
   const long per_alloc = divisor(pp.physics_rate_hz, opt.allocation_rate_hz, "allocation rate");
-  const double alloc_dt = 1.0 / opt.allocation_rate_hz;
 
-  flight::ControlTaskParams cp;
-  cp.period_s = 1.0 / opt.control_rate_hz;
-  cp.max_state_age_s = 3.0 * cp.period_s;
-  cp.model = vehicle.body;
-  // The controller reads the samples the observer accepted (all of them without observer).
-  flight::GatedStateInput gated;
-  flight::ControlTask control(*stack.controller, *sc.reference, gated, cp);
-  std::vector<StateFault> faults = opt.faults;
-  std::vector<bool> fault_done(faults.size(), false);
-  flight::AllocationTask alloc_task(allocator, output, alloc_dt);
+  flight::FlightStepParams fp;
+  fp.control_period_s = 1.0 / opt.control_rate_hz;
+  fp.allocation_period_s = 1.0 / opt.allocation_rate_hz;
+  fp.failsafe = config::parse_runtime(root).failsafe;
+  fp.model = vehicle.body;
+  fp.takeoff_grid_ns = hal::s_to_ns(1.0 / pp.state_rate_hz);
+  flight::FlightParts parts;
+  parts.controller = &controller;
+  parts.observer = stack.observer.get();
+  parts.pd = &pd;
+  parts.allocator = &allocator;
+  parts.reference = sc.reference.get();
+  parts.output = &output;
+  parts.stopwatch = &runtime::monotonic_clock();  // compute times for the metrics only
+  flight::FlightStep step(fp, parts);
 
   // Start on the reference at rest, actuators at hover.
   SimRun run;
   const RigidBodyState x0 = state_on_reference(sc.reference->evaluate(0.0));
   plant.reset(x0);
-  if (stack.observer) stack.observer->reset(x0);
 
   const long steps = std::lround(duration * pp.physics_rate_hz);
   run.n_units = vehicle.geometry.n_units;
@@ -95,80 +97,79 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   std::vector<double> compute_ms;
   compute_ms.reserve(static_cast<std::size_t>(steps / per_ctrl + 2));
   std::uint64_t deadline_misses = 0;
-
-  WrenchTrajectory traj;
-  Disturbance d_hat;
-  std::uint8_t last_status = 0;
+  const std::int64_t alloc_ns = hal::s_to_ns(fp.allocation_period_s);
+  const double freeze_from = opt.faults.cpu_freeze_at_s;
+  const double freeze_to = freeze_from + opt.faults.cpu_freeze_ms * 1e-3;
 
   // ---- run ----
   if (loop_hook) loop_hook(true, hook_ctx);
+  {
+    // Pre-flight, on the frozen world: arm two allocation ticks before t = 0 on a sample of the
+    // exact initial state (the plant's noise sequence is not touched), track one tick before:
+    // the flight step takes off at the next tick, t = 0.
+    hal::StateMeasurement m0;
+    m0.stamp_ns = -2 * alloc_ns;
+    m0.seq = 0;
+    m0.valid = true;
+    m0.x = plant.state();
+    flight::AllocationInput in;
+    in.sample = &m0;
+    in.command = flight::Command::kArm;
+    step.allocate(-2 * alloc_ns, in);
+    in.sample = nullptr;
+    in.command = flight::Command::kTrack;
+    const flight::AllocationOutput ao = step.allocate(-alloc_ns, in);
+    if (!ao.took_off || ao.status.takeoff_ns != 0)
+      throw std::logic_error("omav_sim: the flight step did not take off at t = 0");
+    output.set_takeoff(0);
+  }
+  flight::TrajectoryMsg msg;
+  bool msg_new = false;
+  bool flying = true;
   for (long k = 0; k <= steps; ++k) {
     const std::int64_t now = plant.time_ns();
-    if (k % per_state == 0) {
-      state_in.sample();
+    const double t = hal::ns_to_s(now);  // flight time (take-off at plant time 0)
+    const bool frozen = freeze_from >= 0.0 && t >= freeze_from && t < freeze_to;
+    if (k % per_state == 0) state_in.sample();
+    if (!frozen) {
+      // What a real-time runtime would read from the HAL at this instant.
       hal::StateMeasurement m;
-      state_in.read_latest(m);
-      for (std::size_t i = 0; i < faults.size(); ++i) {
-        if (fault_done[i] || static_cast<double>(now) * 1e-9 < faults[i].t_s) continue;
-        fault_done[i] = true;
-        ++run.faults_injected;
-        switch (faults[i].kind) {
-          case StateFault::Kind::kNaN: m.x.p_W_m.x() = std::numeric_limits<double>::quiet_NaN(); break;
-          case StateFault::Kind::kPositionJump: m.x.p_W_m.x() += faults[i].magnitude; break;
-          case StateFault::Kind::kAttitudeJump:
-            m.x.q_WB = m.x.q_WB * quat_exp(Vec3(faults[i].magnitude * M_PI / 180.0, 0.0, 0.0));
-            break;
-        }
+      if (state_in.read_latest(m)) {
+        sample_faults.apply(flying, t, m);
+        step.observe(now, m);
       }
-      ++run.state_samples;
-      gated.offer(m, stack.observer.get());
-    }
-    if (k % per_ctrl == 0) {
-      if (stack.observer) d_hat = stack.observer->estimate();
-      const flight::ControlTickResult cr = control.step(now, d_hat, traj);
-      const double ms = 1e3 * (cr.compute_s + cr.prepare_s);
-      if (compute_ms.size() < compute_ms.capacity()) compute_ms.push_back(ms);
-      if (ms > opt.deadline_ms) ++deadline_misses;
-      last_status = static_cast<std::uint8_t>(cr.status);
-    }
-    if (k % per_alloc == 0) {
-      const flight::AllocationTickResult ar = alloc_task.step(now, traj, true);
-      if (stack.observer) stack.observer->predict(ar.alloc.wrench_achieved, alloc_dt);
-
-      telemetry::LogSample s;
-      const double t = static_cast<double>(now) * 1e-9;
-      const ReferencePoint r = sc.reference->evaluate(t);
-      const RigidBodyState& x = plant.state();
-      s.t_s = t;
-      s.p_ref_W_m = r.p_W_m;
-      s.euler_ref_rad = euler_zyx(r.q_WB);
-      s.p_W_m = x.p_W_m;
-      s.euler_rad = euler_zyx(x.q_WB);
-      s.v_ref_W_m_s = r.v_W_m_s;
-      s.v_W_m_s = x.v_W_m_s();
-      s.w_ref_B_rad_s = r.w_B_rad_s;
-      s.w_B_rad_s = x.w_B_rad_s;
-      s.wrench_cmd = ar.w_cmd.stacked();
-      const double tau = t - traj.t0_s;
-      s.wrench_rate_cmd = (traj.valid && tau >= 0.0 && tau <= traj.segment_s) ? traj.wdot : Vec6::Zero();
-      s.disturbance_hat << d_hat.df_W_N, d_hat.dtau_B_Nm;
-      const Disturbance dt = plant.disturbance();
-      s.disturbance_true << dt.df_W_N, dt.dtau_B_Nm;
-      s.rotor_speed_rad_s = ar.cmd.rotor_speed_rad_s;
-      s.tilt_cmd_rad = ar.cmd.tilt_rad;
-      s.tilt_rad = plant.tilt_rad();
-      s.tilt_rate_eq8_rad_s = ar.alloc.tilt_rate_rad_s;
-      s.tilt_rate_rad_s = plant.tilt_rate_rad_s();
-      s.tilt_cmd_rate_rad_s = ar.tilt_step_rate_rad_s;
-      s.saturated = ar.alloc.saturated;
-      s.controller_status = last_status;
-      run.log.push(s);
+      if (k % per_ctrl == 0) {
+        const flight::ControlOutput co = step.control(now, step.estimate());
+        msg = co.msg;
+        msg_new = true;
+        if (co.msg.flight != 0) {
+          const double ms = 1e3 * (co.tick.compute_s + co.tick.prepare_s);
+          if (compute_ms.size() < compute_ms.capacity()) compute_ms.push_back(ms);
+          if (ms > opt.deadline_ms) ++deadline_misses;
+        }
+        run.status.control = co.status;
+      }
+      if (k % per_alloc == 0) {
+        flight::AllocationInput in;
+        in.trajectory = msg_new ? &msg : nullptr;
+        flight::AllocationOutput ao = step.allocate(now, in);
+        msg_new = false;
+        flying = ao.status.flying;
+        if (ao.log_valid) {
+          flight::apply_truth(ao.log, truth_of(plant));
+          run.log.push(ao.log);
+        }
+        run.status.alloc = ao.status;
+      }
     }
     if (k < steps) plant.step();
   }
   if (loop_hook) loop_hook(false, hook_ctx);
 
   // ---- report ----
+  run.state_samples = run.status.alloc.samples_new;
+  run.state_rejected = run.status.alloc.samples_withheld;
+  run.faults_injected = sample_faults.injected();
   telemetry::RunMetrics& m = run.metrics;
   m.scenario = opt.scenario;
   m.controller = cname;
@@ -177,8 +178,7 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   telemetry::compute_tracking(run.log, run.n_units, m);
   m.compute_ms = telemetry::percentiles(compute_ms);
   m.deadline_misses = deadline_misses;
-  m.state_samples_rejected = gated.rejected();
-  run.state_rejected = gated.rejected();
+  m.state_samples_rejected = run.state_rejected;
   return run;
 }
 

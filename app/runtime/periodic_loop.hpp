@@ -1,6 +1,6 @@
 #pragma once
-// A fixed-period loop on CLOCK_MONOTONIC: sleeps with clock_nanosleep(TIMER_ABSTIME) until
-// each release time, measures wake-up latency (wake − release) and compute time, and counts
+// A fixed-period loop on an injected clock (CLOCK_MONOTONIC by default, app/runtime/rt_clock.hpp):
+// sleeps (absolute) until each release time, measures wake-up latency (wake − release) and compute time, and counts
 // overruns (body still running at the next release). After an overrun the loop skips the
 // release times already past (counted as missed) instead of bursting to catch up.
 #include <atomic>
@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "app/runtime/loop_health.hpp"
+#include "app/runtime/rt_clock.hpp"
 
 namespace omav::runtime {
 
@@ -31,18 +32,19 @@ struct Tick {
 class PeriodicLoop {
  public:
   /// health.period_ns must be > 0. The first release is start_ns (or now + one period).
-  explicit PeriodicLoop(LoopHealth& health) noexcept : h_(health) {}
+  explicit PeriodicLoop(LoopHealth& health, const RtClock& clock = monotonic_clock()) noexcept
+      : h_(health), clock_(clock) {}
 
   /// Run body(const Tick&) every period until stop becomes true. body must be noexcept.
   /// Real-time safe: no heap, no locks, no formatting.
   template <typename Body>
   void run(const std::atomic<bool>& stop, Body&& body, std::int64_t start_ns = 0) noexcept {
     const std::int64_t T = h_.period_ns;
-    std::int64_t release = start_ns > 0 ? start_ns : monotonic_ns() + T;
+    std::int64_t release = start_ns > 0 ? start_ns : clock_.now_ns() + T;
     std::uint64_t index = 0;
     while (!stop.load(std::memory_order_acquire)) {
-      sleep_until_ns(release);
-      const std::int64_t wake = monotonic_ns();
+      clock_.sleep_until_ns(release);
+      const std::int64_t wake = clock_.now_ns();
       h_.wake_latency.record(wake - release);
       if (wake - release > h_.spike_threshold_ns) {
         const std::uint32_t k = h_.spikes.load(std::memory_order_relaxed);
@@ -53,7 +55,7 @@ class PeriodicLoop {
         h_.spikes.store(k + 1, std::memory_order_relaxed);
       }
       body(Tick{index, release, wake});
-      const std::int64_t end = monotonic_ns();
+      const std::int64_t end = clock_.now_ns();
       h_.compute.record(end - wake);
       h_.last_compute_ns.store(end - wake, std::memory_order_relaxed);
       h_.cycles.fetch_add(1, std::memory_order_relaxed);
@@ -73,6 +75,7 @@ class PeriodicLoop {
 
  private:
   LoopHealth& h_;
+  const RtClock& clock_;
 };
 
 }  // namespace omav::runtime

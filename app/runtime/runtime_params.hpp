@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "app/flight/failsafe_params.hpp"
+
 namespace omav::runtime {
 
 /// Real-time attributes of one thread. Each is attempted; what the OS refuses is reported
@@ -16,16 +18,8 @@ struct ThreadRtParams {
   std::int64_t phase_ns{0};                // release offset from the common start
 };
 
-/// Failsafe thresholds (see app/runtime/failsafe.hpp).
-struct FailsafeParams {
-  int stale_state_periods{3};      // state older than this many NMPC periods is stale
-  int nmpc_bad_cycles{5};          // > this many consecutive NMPC overruns/failures → PD
-  int actuator_error_cycles{10};   // >= this many consecutive write errors → failsafe
-  int actuator_disarm_cycles{200}; // >= this many consecutive write errors → disarm
-  double hold_timeout_s{1.0};      // failsafe with no usable state for this long → disarm
-  int recovery_cycles{100};        // healthy allocation ticks that end a state/NMPC failsafe
-                                   // (0 = latched until disarm)
-};
+/// Failsafe thresholds: defined with the flight step that uses them.
+using FailsafeParams = flight::FailsafeParams;
 
 struct RuntimeParams {
   double nmpc_rate_hz{100.0};

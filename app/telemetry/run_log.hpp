@@ -7,30 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "core/allocation/platform_geometry.hpp"
-#include "core/model/rigid_body.hpp"
+#include "app/flight/log_sample.hpp"
 
 namespace omav::telemetry {
 
-struct LogSample {
-  double t_s{0.0};
-  Vec3 p_ref_W_m, euler_ref_rad;      // reference position, ZYX Euler [yaw pitch roll]
-  Vec3 p_W_m, euler_rad;              // true state
-  Vec3 v_ref_W_m_s, v_W_m_s;
-  Vec3 w_ref_B_rad_s, w_B_rad_s;
-  Vec6 wrench_cmd{Vec6::Zero()};      // [f_B τ_B] commanded to the allocation
-  Vec6 wrench_rate_cmd{Vec6::Zero()}; // its rate (NMPC input u)
-  Vec6 disturbance_hat{Vec6::Zero()}; // [Δf̂_W Δτ̂_B]
-  Vec6 disturbance_true{Vec6::Zero()};
-  std::array<double, kMaxRotors> rotor_speed_rad_s{};     // commanded
-  std::array<double, kMaxTiltUnits> tilt_cmd_rad{};
-  std::array<double, kMaxTiltUnits> tilt_rad{};           // actual servo angle
-  std::array<double, kMaxTiltUnits> tilt_rate_eq8_rad_s{};
-  std::array<double, kMaxTiltUnits> tilt_rate_rad_s{};    // actual servo rate
-  double tilt_cmd_rate_rad_s{0.0};    // max over units of |Δα_cmd| / period
-  bool saturated{false};
-  std::uint8_t controller_status{0};
-};
+using LogSample = flight::LogSample;  // one row of log.csv (app/flight/log_sample.hpp)
 
 class RunLog {
  public:

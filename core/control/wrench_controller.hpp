@@ -32,6 +32,12 @@ struct WrenchTrajectory {
     tau = tau < 0.0 ? 0.0 : (tau > segment_s ? segment_s : tau);
     return Wrench::from_stacked(w0.stacked() + wdot * tau);
   }
+  /// dw/dt at t_s: wdot inside the segment [t0, t0 + segment_s], zero outside (the wrench
+  /// is held there). The one place this "ẇ only inside the segment" rule is written.
+  Vec6 rate_at(double t_s) const noexcept {
+    const double tau = t_s - t0_s;
+    return (valid && tau >= 0.0 && tau <= segment_s) ? wdot : Vec6::Zero();
+  }
 };
 
 enum class ControllerStatus : std::uint8_t {

@@ -53,7 +53,8 @@ class HoverReference final : public Reference {
 ControlTaskParams params() {
   ControlTaskParams p;
   p.period_s = 0.01;
-  p.max_state_age_s = 0.03;
+  p.age.stale_after_ns = 30'000'000;
+  p.age.future_tolerance_ns = 5'000'000;
   p.model.mass_kg = 4.5;
   p.model.J_B_kg_m2 = Vec3(0.1, 0.1, 0.2).asDiagonal();
   return p;
@@ -110,6 +111,35 @@ TEST(ControlTask, StaleNonFiniteAndInvalidSamplesNeverReachTheController) {
   EXPECT_FALSE(task.step(1'005'000'000, Disturbance{}, traj).state_ok);
   EXPECT_EQ(task.counters().invalid_state, 2u);
   EXPECT_EQ(c.calls, 1);
+
+  // Stamped in the future (issue 15): 5 ms ahead is tolerated, 6 ms and INT64_MAX are not.
+  st.m.valid = true;
+  st.m.stamp_ns = 1'005'000'000;
+  EXPECT_TRUE(task.step(1'000'000'000, Disturbance{}, traj).state_ok);
+  st.m.stamp_ns = 1'006'000'000;
+  EXPECT_FALSE(task.step(1'000'000'000, Disturbance{}, traj).state_ok);
+  st.m.stamp_ns = INT64_MAX;
+  EXPECT_FALSE(task.step(1'000'000'000, Disturbance{}, traj).state_ok);
+  st.m.stamp_ns = INT64_MIN;
+  EXPECT_FALSE(task.step(1'000'000'000, Disturbance{}, traj).state_ok);
+  EXPECT_EQ(task.counters().stale_state, 4u);
+  EXPECT_EQ(c.calls, 2);
+}
+
+// Controllers see flight time: the sample's stamp minus the time origin (take-off).
+TEST(ControlTask, ControllersSeeFlightTimeFromTheTimeOrigin) {
+  RecordingController c;
+  HoverReference ref;
+  FixedState st;
+  ControlTask task(c, ref, st, params());
+  task.set_time_origin(7'000'000'000);
+  st.has = true;
+  st.m.valid = true;
+  st.m.stamp_ns = 7'250'000'000;
+  WrenchTrajectory traj;
+  ASSERT_TRUE(task.step(7'251'000'000, Disturbance{}, traj).state_ok);
+  EXPECT_DOUBLE_EQ(c.last.t_s, 0.25);
+  EXPECT_DOUBLE_EQ(traj.t0_s, 0.25);
 }
 
 }  // namespace

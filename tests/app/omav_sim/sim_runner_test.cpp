@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/faults/fault_plan.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace omav::simrun {
@@ -95,10 +96,16 @@ TEST(SimRunner, ObserverRejectsCorruptedSamplesAndTheVehicleKeepsTracking) {
   o.controller = "nmpc-ekf";
   o.duration_s = 20.0;
   const SimRun clean = run_simulation(root(), o);
-  o.faults = {parse_fault("nan@5"), parse_fault("jump@10:10"), parse_fault("attitude@15:90")};
+  faults::add_fault("state-nan@5:1", o.faults);
+  faults::add_fault("state-jump@10:10", o.faults);
+  faults::add_fault("state-attitude@15:90", o.faults);
   const SimRun faulty = run_simulation(root(), o);
-  EXPECT_EQ(faulty.faults_injected, 3u);
-  EXPECT_GE(faulty.state_rejected, clean.state_rejected + 3);
+  EXPECT_EQ(faulty.faults_injected, 5u);  // 1 NaN sample, 2 + 2 glitch samples
+  EXPECT_GE(faulty.state_rejected, clean.state_rejected + 5);
+  // A withheld sample alone is no failsafe: the controllers flew on the last good one.
+  EXPECT_EQ(faulty.status.alloc.transitions, clean.status.alloc.transitions);
+  EXPECT_EQ(faulty.status.alloc.pd_ticks, 0u);
+  EXPECT_EQ(faulty.status.alloc.mode, flight::FlightMode::kTracking);
   for (int k = 0; k < 3; ++k) {
     EXPECT_LE(faulty.metrics.position[k].rmse, 1.1 * clean.metrics.position[k].rmse + 1e-4) << k;
     EXPECT_LE(faulty.metrics.attitude[k].rmse, 1.1 * clean.metrics.attitude[k].rmse + 0.01) << k;
@@ -119,7 +126,7 @@ TEST(SimRunner, WithoutObserverAPositionJumpReachesTheController) {
   o.disturbances = false;
   o.duration_s = 12.0;
   const SimRun clean = run_simulation(root(), o);
-  o.faults = {parse_fault("jump@10:10")};
+  faults::add_fault("state-jump@10:10", o.faults);
   const SimRun faulty = run_simulation(root(), o);
   EXPECT_EQ(faulty.state_rejected, 0u);
   EXPECT_LT(max_lateral_force_cmd(clean), 20.0);  // gravity seen in the tilted body frame + manoeuvre
@@ -127,13 +134,35 @@ TEST(SimRunner, WithoutObserverAPositionJumpReachesTheController) {
 }
 
 TEST(SimRunner, FaultSpecsParseAndBadOnesAreRefused) {
-  const StateFault f = parse_fault("attitude@15:90");
-  EXPECT_EQ(f.kind, StateFault::Kind::kAttitudeJump);
-  EXPECT_DOUBLE_EQ(f.t_s, 15.0);
-  EXPECT_DOUBLE_EQ(f.magnitude, 90.0);
-  EXPECT_THROW(parse_fault("jump@3"), std::invalid_argument);
-  EXPECT_THROW(parse_fault("spike@3:1"), std::invalid_argument);
-  EXPECT_THROW(parse_fault("nan"), std::invalid_argument);
+  faults::FaultPlan p;
+  faults::add_fault("state-attitude@15:90", p);
+  EXPECT_DOUBLE_EQ(p.state_attitude_at_s, 15.0);
+  EXPECT_DOUBLE_EQ(p.state_attitude_deg, 90.0);
+  faults::add_fault("cpu-freeze@3:50", p);
+  EXPECT_DOUBLE_EQ(p.cpu_freeze_ms, 50.0);
+  EXPECT_EQ(p.count(), 2);
+  auto refused = [](const std::string& spec, const std::string& expected) {
+    faults::FaultPlan q;
+    q.state_jump_at_s = 1.0;  // a state-jump already given
+    try {
+      faults::add_fault(spec, q);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << spec << ": " << e.what();
+      return;
+    }
+    ADD_FAILURE() << spec << " was accepted";
+  };
+  refused("nan@5", "renamed: use state-nan@T:1");        // the old omav_sim spellings
+  refused("jump@10:10", "renamed: use state-jump@T:METRES");
+  refused("attitude@15:90", "renamed: use state-attitude@T:DEGREES");
+  refused("spike@3:1", "unknown kind 'spike'");
+  refused("state-nan", "expected KIND@SECONDS");
+  refused("state-nan@x", "expected a time");
+  refused("state-nan@-1", "expected a time");
+  refused("state-nan@1:0.5", "integer");
+  refused("state-stale@1:3", "takes no magnitude");
+  refused("state-jump@2", "given twice");
+  refused("cpu-freeze@1:5000", "(0, 1000] ms");
 }
 
 int run_cli(const std::string& args, std::string& output) {
@@ -174,6 +203,10 @@ TEST(OmavSimCli, UnknownControllerFailsAndListsChoices) {
 TEST(OmavSimCli, MalformedNumberFails) {
   std::string o;
   EXPECT_NE(run_cli("--config " + kConfig + " --duration abc", o), 0);
+  for (const char* d : {"0", "-1", "inf", "nan", "1e12"}) {
+    EXPECT_NE(run_cli("--config " + kConfig + " --duration " + d, o), 0) << d;
+    EXPECT_NE(o.find("duration"), std::string::npos) << d << ": " << o;
+  }
   EXPECT_NE(o.find("duration"), std::string::npos) << o;
 }
 

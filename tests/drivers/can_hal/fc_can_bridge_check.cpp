@@ -16,10 +16,7 @@ namespace {
 using omav::drivers::udp_state::UdpStateInput;
 using omav::drivers::udp_state::UdpStateSender;
 
-struct FixedTimeBase final : omav::fc::TimeBase {
-  std::int64_t t0{0};
-  std::int64_t t0_ns() const noexcept override { return t0; }
-};
+using FixedTimeBase = omav::hal::TimeBase;
 
 omav::hal::StateMeasurement sample(std::int64_t stamp_ns, std::uint32_t seq) {
   omav::hal::StateMeasurement m;
@@ -47,7 +44,7 @@ TEST(FcCanBridge, StateStampsMoveFromSenderMonotonicToRuntimeTime) {
   ASSERT_TRUE(tx.open(udp.port(), &err)) << err;
   omav::fc::RuntimeStateInput in(udp);
   FixedTimeBase tb;
-  tb.t0 = 2'000'000'000;
+  tb.t0_mono_ns = 2'000'000'000;
 
   ASSERT_TRUE(tx.send(sample(5'000'000'123, 1)));
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -73,7 +70,7 @@ TEST(FcCanBridge, StateReadIsHeapFree) {
   ASSERT_TRUE(tx.open(udp.port(), &err)) << err;
   omav::fc::RuntimeStateInput in(udp);
   FixedTimeBase tb;
-  tb.t0 = 1000;
+  tb.t0_mono_ns = 1000;
   in.bind(tb);
   omav::hal::StateMeasurement out;
   std::size_t got = 0;
@@ -89,7 +86,7 @@ TEST(FcCanBridge, StateReadIsHeapFree) {
 TEST(FcCanBridge, ClockIsAbsoluteMonotonic) {
   timespec a{}, b{};
   clock_gettime(CLOCK_MONOTONIC, &a);
-  const std::int64_t c = omav::fc::MonotonicClock{}.now_ns();
+  const std::int64_t c = omav::runtime::MonotonicClock{}.now_ns();
   clock_gettime(CLOCK_MONOTONIC, &b);
   const std::int64_t na = static_cast<std::int64_t>(a.tv_sec) * 1'000'000'000 + a.tv_nsec;
   const std::int64_t nb = static_cast<std::int64_t>(b.tv_sec) * 1'000'000'000 + b.tv_nsec;
@@ -99,13 +96,13 @@ TEST(FcCanBridge, ClockIsAbsoluteMonotonic) {
 
 TEST(FcCanBridge, CommandClockIsTheTickReleaseOnMonotonic) {
   FixedTimeBase tb;
-  omav::fc::CommandMonotonicClock cc(tb);
+  omav::fc::CommandMonotonicClock cc;
   omav::hal::ActuatorCommand c;
   c.stamp_ns = 5'000'000;  // runtime tick time 5 ms
-  EXPECT_EQ(cc.now_ns(c), -1) << "not enabled (unbound): the HAL must read its clock";
-  cc.enable();
+  EXPECT_EQ(cc.now_ns(c), -1) << "unbound: the HAL must read its clock";
+  cc.bind(tb);
   EXPECT_EQ(cc.now_ns(c), -1) << "t0 unknown yet (0)";
-  tb.t0 = 123'000'000'000;
+  tb.t0_mono_ns = 123'000'000'000;
   EXPECT_EQ(cc.now_ns(c), 123'005'000'000);
   c.stamp_ns = 0;
   EXPECT_EQ(cc.now_ns(c), -1) << "unstamped command";

@@ -233,6 +233,28 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
   };
   const LogErrors ef = log_errors(d / "log.csv", excluded);
   const LogErrors es = log_errors(ds / "log.csv", excluded);
+
+  // Issue 11: both binaries write log.csv from the same flight step: the same columns, the
+  // same time grid from take-off, and the same meaning of the wrench-rate columns (the ẇ the
+  // allocation applied: zero on ticks not flown on the NMPC, within the rate bounds).
+  {
+    const LogCsv lf = read_log(d / "log.csv");
+    const LogCsv ls = read_log(ds / "log.csv");
+    EXPECT_EQ(lf.head, ls.head);
+    for (const LogCsv* l : {&lf, &ls}) {
+      ASSERT_GT(l->rows.size(), 100u);
+      const std::size_t it = l->col("t_s"), idf = l->col("dfx_N_s"), ist = l->col("controller_status");
+      EXPECT_NEAR(l->rows[0][it], 0.0, 1e-9) << "the log starts at take-off";
+      EXPECT_NEAR(l->rows[1][it] - l->rows[0][it], 0.005, 1e-9) << "one row per allocation tick";
+      std::size_t with_rate = 0;
+      for (const auto& v : l->rows) {
+        EXPECT_LE(std::abs(v[idf]), 200.0 + 1e-9);  // nmpc.bounds force_rate_max_B_N_s
+        EXPECT_GE(v[ist], 0.0);
+        if (v[idf] != 0.0) ++with_rate;
+      }
+      EXPECT_GT(with_rate, l->rows.size() / 2) << "NMPC flight applies ẇ on its segments";
+    }
+  }
   ASSERT_GT(es.n_all, 0u);
   const double kept = static_cast<double>(es.n_kept) / static_cast<double>(es.n_all);
   EXPECT_GE(kept, 0.6) << freezes.size() << " host freezes left too little of the flight";

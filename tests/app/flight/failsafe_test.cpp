@@ -1,10 +1,12 @@
-#include "app/runtime/failsafe.hpp"
+#include "app/flight/failsafe.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "tests/support/alloc_counter.hpp"
 
-namespace omav::runtime {
+namespace omav::flight {
 namespace {
 
 constexpr double kNmpcPeriod = 0.01;  // 100 Hz
@@ -20,17 +22,26 @@ FailsafeParams params() {
   return p;
 }
 
+// The age class of a sample age_s old by the step's rule for these params (app/flight/state_age.hpp):
+// stale after 3 NMPC periods, future beyond one allocation period.
+SampleAge age_of(double age_s) {
+  StateAgeRule r;
+  r.stale_after_ns = 30'000'000;  // 3 NMPC periods of 10 ms
+  r.future_tolerance_ns = 5'000'000;
+  return classify_age(0, -static_cast<std::int64_t>(std::llround(age_s * 1e9)), r);
+}
+
 FailsafeInputs healthy(double t) {
   FailsafeInputs in;
   in.t_s = t;
   in.state_received = true;
-  in.state_age_s = 0.004;
+  in.state_age = age_of(0.004);
   in.state_valid = true;
   return in;
 }
 
 struct Fixture : ::testing::Test {
-  FailsafeMachine m{params(), kNmpcPeriod};
+  FailsafeMachine m{params()};
   double t = 0.0;
   ControlSource tick(FailsafeInputs in) {
     t += 0.005;
@@ -92,26 +103,52 @@ TEST_F(Failsafe, ArmedLosingTheStateDisarms) {
 TEST_F(Failsafe, StateOlderThanThreeNmpcPeriodsEntersFailsafe) {
   fly();
   FailsafeInputs in = healthy(0);
-  in.state_age_s = 0.030;
+  in.state_age = age_of(0.030);
   EXPECT_EQ(tick(in), ControlSource::kNmpc);
-  in.state_age_s = 0.0301;
+  in.state_age = age_of(0.0301);
   EXPECT_EQ(tick(in), ControlSource::kHoverHold);  // no usable state: hold hover
   EXPECT_EQ(m.mode(), FlightMode::kFailsafe);
   EXPECT_EQ(m.reason(), FailsafeReason::kStateStale);
 }
 
-TEST_F(Failsafe, InvalidStateEntersFailsafe) {
+// An invalid newest sample is withheld by the step: while the sample the controllers fly on
+// is fresh, tracking goes on; once it is not, the failsafe names the invalid input.
+TEST_F(Failsafe, InvalidStateEntersFailsafeOnceTheLastGoodSampleIsNoLongerFresh) {
   fly();
   FailsafeInputs in = healthy(0);
-  in.state_valid = false;  // the flow computes this from the valid flag and isfinite()
+  in.state_valid = false;  // the step computes this from the valid flag and isfinite()
+  EXPECT_EQ(tick(in), ControlSource::kNmpc);
+  EXPECT_EQ(m.mode(), FlightMode::kTracking);
+  in.state_age = age_of(0.0301);
   EXPECT_EQ(tick(in), ControlSource::kHoverHold);
   EXPECT_EQ(m.reason(), FailsafeReason::kStateInvalid);
+}
+
+// Issue 15: a sample stamped in the future is not fresh for ever: it is refused like a stale
+// one (reason state_stale), so a forged or clock-jumped stamp cannot switch the failsafe off.
+TEST_F(Failsafe, FutureStampedStateEntersTheStaleFailsafe) {
+  fly();
+  FailsafeInputs in = healthy(0);
+  in.state_age = age_of(-0.005);  // one allocation period ahead: tolerated
+  EXPECT_EQ(tick(in), ControlSource::kNmpc);
+  in.state_age = age_of(-3600.0);  // an hour ahead
+  EXPECT_EQ(tick(in), ControlSource::kHoverHold);
+  EXPECT_EQ(m.reason(), FailsafeReason::kStateStale);
+}
+
+TEST_F(Failsafe, ArmWithAnInvalidNewestSampleIsRejected) {
+  FailsafeInputs in = healthy(0);
+  in.state_valid = false;
+  in.command = Command::kArm;
+  EXPECT_EQ(tick(in), ControlSource::kZero);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  EXPECT_EQ(m.rejected_commands(), 1u);
 }
 
 TEST_F(Failsafe, StateReturningInFailsafeHandsControlToPd) {
   fly();
   FailsafeInputs in = healthy(0);
-  in.state_age_s = 0.05;
+  in.state_age = age_of(0.05);
   EXPECT_EQ(tick(in), ControlSource::kHoverHold);
   EXPECT_EQ(tick(healthy(0)), ControlSource::kPd);
   EXPECT_EQ(m.mode(), FlightMode::kFailsafe);  // latched: not back to NMPC
@@ -120,7 +157,7 @@ TEST_F(Failsafe, StateReturningInFailsafeHandsControlToPd) {
 TEST_F(Failsafe, NoUsableStateForTheHoldTimeoutDisarms) {
   fly();
   FailsafeInputs in = healthy(0);
-  in.state_age_s = 1.0;
+  in.state_age = age_of(1.0);
   ControlSource s = tick(in);  // enters failsafe at this tick
   int ticks = 1;
   while (s == ControlSource::kHoverHold && ticks < 1000) {
@@ -171,7 +208,7 @@ TEST_F(Failsafe, NonFiniteOutputEntersFailsafeWithPd) {
 
 TEST_F(Failsafe, ShutdownSignalDisarmsFromEveryModeAndStaysDisarmed) {
   for (int start = 0; start < 4; ++start) {
-    FailsafeMachine mm{params(), kNmpcPeriod};
+    FailsafeMachine mm{params()};
     FailsafeInputs in = healthy(0.1);
     if (start >= 1) { in.command = Command::kArm; mm.step(in); }
     if (start >= 2) { in.command = Command::kTrack; mm.step(in); }
@@ -207,14 +244,14 @@ TEST_F(Failsafe, StateOrNmpcFailsafeRecoversAfterEnoughHealthyTicks) {
   FailsafeParams p = params();
   p.recovery_cycles = 4;
   for (int which = 0; which < 2; ++which) {
-    FailsafeMachine mm{p, kNmpcPeriod};
+    FailsafeMachine mm{p};
     FailsafeInputs in = healthy(0.0);
     in.command = Command::kArm;
     mm.step(in);
     in.command = Command::kTrack;
     mm.step(in);
     FailsafeInputs bad = healthy(0.01);
-    if (which == 0) bad.state_age_s = 0.1;
+    if (which == 0) bad.state_age = age_of(0.1);
     else bad.nmpc_bad_streak = 6;
     mm.step(bad);
     ASSERT_EQ(mm.mode(), FlightMode::kFailsafe);
@@ -235,7 +272,7 @@ TEST_F(Failsafe, StateOrNmpcFailsafeRecoversAfterEnoughHealthyTicks) {
 TEST_F(Failsafe, ActuatorFailsafeIsLatchedEvenWithRecoveryEnabled) {
   FailsafeParams p = params();
   p.recovery_cycles = 2;
-  FailsafeMachine mm{p, kNmpcPeriod};
+  FailsafeMachine mm{p};
   FailsafeInputs in = healthy(0.0);
   in.command = Command::kArm;
   mm.step(in);
@@ -258,4 +295,4 @@ TEST_F(Failsafe, StepNeverAllocates) {
 }
 
 }  // namespace
-}  // namespace omav::runtime
+}  // namespace omav::flight

@@ -1,6 +1,6 @@
-#include "app/runtime/failsafe.hpp"
+#include "app/flight/failsafe.hpp"
 
-namespace omav::runtime {
+namespace omav::flight {
 
 const char* to_string(FlightMode m) noexcept {
   switch (m) {
@@ -51,13 +51,11 @@ ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
     return ControlSource::kZero;
   }
   const bool usable = state_usable(in);
-  const bool invalid = in.state_received && !in.state_valid;
-  const bool stale = in.state_received && in.state_valid && in.state_age_s > stale_after_s_;
 
   switch (mode_) {
     case FlightMode::kDisarmed:
       if (in.command == Command::kArm) {
-        if (usable) {
+        if (usable && in.state_valid) {
           enter(FlightMode::kArmed, FailsafeReason::kNone);
           return ControlSource::kIdle;
         }
@@ -68,7 +66,7 @@ ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
       return ControlSource::kZero;
 
     case FlightMode::kArmed:
-      if (!usable) {  // on the ground without a state: do not stay armed
+      if (!usable || !in.state_valid) {  // on the ground without a good state: do not stay armed
         enter(FlightMode::kDisarmed, FailsafeReason::kNone);
         return ControlSource::kZero;
       }
@@ -81,8 +79,8 @@ ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
 
     case FlightMode::kTracking: {
       FailsafeReason r = FailsafeReason::kNone;
-      if (invalid || !in.state_received) r = FailsafeReason::kStateInvalid;
-      else if (stale) r = FailsafeReason::kStateStale;
+      if (!usable) r = (!in.state_received || !in.state_valid) ? FailsafeReason::kStateInvalid
+                                                               : FailsafeReason::kStateStale;
       else if (in.output_invalid) r = FailsafeReason::kOutputInvalid;
       else if (in.nmpc_bad_streak > p_.nmpc_bad_cycles) r = FailsafeReason::kNmpcUnhealthy;
       else if (in.actuator_error_streak >= p_.actuator_error_cycles) r = FailsafeReason::kActuatorError;
@@ -106,8 +104,8 @@ ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
     const bool recoverable = reason_ == FailsafeReason::kStateStale ||
                              reason_ == FailsafeReason::kStateInvalid ||
                              reason_ == FailsafeReason::kNmpcUnhealthy;
-    const bool healthy = in.nmpc_bad_streak <= p_.nmpc_bad_cycles && in.actuator_error_streak == 0 &&
-                         !in.output_invalid;
+    const bool healthy = in.state_valid && in.nmpc_bad_streak <= p_.nmpc_bad_cycles &&
+                         in.actuator_error_streak == 0 && !in.output_invalid;
     healthy_streak_ = healthy ? healthy_streak_ + 1 : 0;
     if (recoverable && p_.recovery_cycles > 0 && healthy_streak_ >= p_.recovery_cycles) {
       ++recoveries_;
@@ -127,4 +125,4 @@ ControlSource FailsafeMachine::step(const FailsafeInputs& in) noexcept {
   return ControlSource::kHoverHold;
 }
 
-}  // namespace omav::runtime
+}  // namespace omav::flight

@@ -1,10 +1,10 @@
-#include "app/runtime/command_guard.hpp"
+#include "app/flight/command_guard.hpp"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-namespace omav::runtime {
+namespace omav::flight {
 namespace {
 
 hal::ActuatorCommand good() {
@@ -71,4 +71,4 @@ TEST(CommandGuard, ZeroCommandKeepsTiltsOfTheHoldCommand) {
 }
 
 }  // namespace
-}  // namespace omav::runtime
+}  // namespace omav::flight

@@ -6,7 +6,7 @@
 
 #include "hal/actuator_output.hpp"
 
-namespace omav::runtime {
+namespace omav::flight {
 
 /// True if every used entry of cmd is finite and the counts are within capacity.
 /// Real-time safe: noexcept, no heap.
@@ -53,4 +53,4 @@ inline bool guard_command(hal::ActuatorCommand& cmd, hal::ActuatorCommand& last_
   return false;
 }
 
-}  // namespace omav::runtime
+}  // namespace omav::flight

@@ -1,14 +1,19 @@
 #pragma once
-// The flight-mode state machine run by the allocation thread once per tick (plain code, no
-// OS, no time source of its own: everything arrives in FailsafeInputs).
+// The flight-mode state machine, run by the flight step's allocation half once per tick
+// (plain code, no OS, no time source of its own: everything arrives in FailsafeInputs).
 //
 //   disarmed --arm (fresh valid state)--> armed --track--> tracking
-//   tracking --stale/invalid state | NMPC bad > K cycles | actuator errors--> failsafe
+//   tracking --no usable state | NMPC bad > K cycles | actuator errors--> failsafe
 //   any --disarm | SIGINT/SIGTERM--> disarmed (zero rotor commands)
-//   armed --stale/invalid state--> disarmed
+//   armed --no usable state--> disarmed
 //   failsafe --no usable state for hold_timeout_s | actuator errors persisting--> disarmed
 //   failsafe (state or NMPC reason) --recovery_cycles healthy ticks--> tracking
 //
+// "Usable state": the sample the controllers fly on (the newest one the observer accepted)
+// is fresh by the one age rule (app/flight/state_age.hpp): neither stale nor stamped in the
+// future. A withheld bad sample alone is not a failsafe (the controllers keep the last good
+// one); once that one is no longer fresh the reason is state_invalid if the newest sample
+// is invalid/non-finite, else state_stale.
 // In failsafe the PD controller takes over inside the allocation thread whenever the state
 // is usable; without a usable state the last hover wrench is held until the timeout.
 // A failsafe entered for a stale/invalid state or an unhealthy NMPC ends after
@@ -17,9 +22,10 @@
 // step() is noexcept, allocation-free.
 #include <cstdint>
 
-#include "app/runtime/runtime_params.hpp"
+#include "app/flight/failsafe_params.hpp"
+#include "app/flight/state_age.hpp"
 
-namespace omav::runtime {
+namespace omav::flight {
 
 enum class FlightMode : std::uint8_t { kDisarmed = 0, kArmed, kTracking, kFailsafe };
 enum class FailsafeReason : std::uint8_t {
@@ -49,9 +55,9 @@ struct FailsafeInputs {
   double t_s{0.0};                 // allocation tick time
   Command command{Command::kNone};  // operator command consumed this tick
   bool shutdown{false};            // SIGINT/SIGTERM received
-  bool state_received{false};      // a state sample exists
-  double state_age_s{0.0};         // t_s − stamp of the newest state
-  bool state_valid{false};         // valid flag and all components finite
+  bool state_received{false};      // a state sample has been received
+  SampleAge state_age{SampleAge::kStale};  // age of the sample the controllers fly on
+  bool state_valid{false};         // the newest sample: valid flag and all components finite
   int nmpc_bad_streak{0};          // consecutive NMPC cycles overrun or failed
   int actuator_error_streak{0};    // consecutive ticks whose HAL write failed
   bool output_invalid{false};      // last tick's command was non-finite (and was blocked)
@@ -59,8 +65,7 @@ struct FailsafeInputs {
 
 class FailsafeMachine {
  public:
-  FailsafeMachine(const FailsafeParams& p, double nmpc_period_s) noexcept
-      : p_(p), stale_after_s_(p.stale_state_periods * nmpc_period_s) {}
+  explicit FailsafeMachine(const FailsafeParams& p) noexcept : p_(p) {}
 
   /// Advance one tick and return what to output. Real-time safe: noexcept, no heap.
   ControlSource step(const FailsafeInputs& in) noexcept;
@@ -71,16 +76,14 @@ class FailsafeMachine {
   std::uint32_t transitions() const noexcept { return transitions_; }
   std::uint32_t rejected_commands() const noexcept { return rejected_; }
   std::uint32_t recoveries() const noexcept { return recoveries_; }
-  double stale_after_s() const noexcept { return stale_after_s_; }
 
  private:
   bool state_usable(const FailsafeInputs& in) const noexcept {
-    return in.state_received && in.state_valid && in.state_age_s <= stale_after_s_;
+    return in.state_received && in.state_age == SampleAge::kFresh;
   }
   void enter(FlightMode m, FailsafeReason r) noexcept;
 
   FailsafeParams p_;
-  double stale_after_s_;
   FlightMode mode_{FlightMode::kDisarmed};
   FailsafeReason reason_{FailsafeReason::kNone};
   double unusable_since_s_{-1.0};
@@ -91,4 +94,4 @@ class FailsafeMachine {
   std::uint32_t rejected_{0};
 };
 
-}  // namespace omav::runtime
+}  // namespace omav::flight
