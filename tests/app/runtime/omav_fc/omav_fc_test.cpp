@@ -244,7 +244,9 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
     for (const LogCsv* l : {&lf, &ls}) {
       ASSERT_GT(l->rows.size(), 100u);
       const std::size_t it = l->col("t_s"), idf = l->col("dfx_N_s"), ist = l->col("controller_status");
-      EXPECT_NEAR(l->rows[0][it], 0.0, 1e-9) << "the log starts at take-off";
+      // The log starts at take-off: the first allocation tick at or after flight time 0.
+      EXPECT_GE(l->rows[0][it], 0.0);
+      EXPECT_LT(l->rows[0][it], 0.005);
       EXPECT_NEAR(l->rows[1][it] - l->rows[0][it], 0.005, 1e-9) << "one row per allocation tick";
       std::size_t with_rate = 0;
       for (const auto& v : l->rows) {
