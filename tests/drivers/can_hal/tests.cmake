@@ -18,14 +18,10 @@ set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOU
                      ENVIRONMENT "OMAV_VCAN_TIMEOUT=100")
 
 # Not in ctest: hil_telemetry.sh (CAN HAL health against can_plant_emulator, silent-ESC
-# fault, without omav_fc; the closed-loop esc-silent test below covers the same fault through
-# omav_fc). Before the batched I/O, under UML 1200 HAL ticks took 10.7-14.5 s instead of 6 s
-# and the check failed (healthy in 0-66 % of ticks). Re-measured 09:12 (load 2.6) with batched
-# I/O: 1200 ticks in 6.00 s, the emulator decoded 1200/1200, healthy 1001/1001 ticks in the
-# healthy run, but the silent run had 43 unhealthy ticks of 400 before the fault: still FAIL. The shared-socket receive path itself is verified by
-# drivers_socketcan_hil (CanHalReceivesTelemetryWhileSending). Run by hand where vcan exists:
-#   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
-#       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
+# fault, without omav_fc). Under UML its healthy/unhealthy tick check still fails, so it is not
+# registered; the closed-loop esc-silent test below covers the same fault through omav_fc, and
+# drivers_socketcan_hil (CanHalReceivesTelemetryWhileSending) the shared-socket receive path.
+# Its command and figures: docs/can-hil-measurements.md.
 
 # HIL (c), bus flood: the same 200 Hz traffic while cangen floods the bus with random frames.
 add_test(NAME drivers_can_hil_a_flood
@@ -61,24 +57,9 @@ add_test(NAME drivers_can_fc_missing_iface
 #   malformed  10 rounds (0.4 s apart) of hand-made esc.Status transfers: bad CRC, toggle
 #              error, missing end, truncated payload — each counted exactly once per round,
 #              tracking kept, no failsafe
-# What made them reliable here (2026-12-12). Before (08:32, load 1.7): alloc loop 184 Hz (88
-# overruns, wake p99 17.6 ms), alloc compute p50 553 us, RMSE ratio 1.9; under load 2.3-5:
-# 45-104 Hz. Changes: batched CAN/UDP I/O (sendmmsg/recvmmsg, clock read once per batch or
-# not at all: strace inside the guest counts per 200 Hz tick ~15 -> ~5.5 syscalls in omav_fc's
-# allocation thread and ~21 -> ~4 per wake-up in the emulator); the emulator applies commands
-# at their kernel receive time, stamps states with the plant's time and wakes 1 ms before
-# omav_fc's allocation tick (this took the fly ratio from 1.11-1.30 to 1.03-1.04); the HIL
-# config copy allows 15 stale-state periods (the guest's 30-40 ms host-side stalls); the
-# guest runs SCHED_RR 1 on the host (tools/vcan-run); link flap and floods timed exactly.
-# Measured after, 15 s fly / 10 s faults:
-#   08:56-08:59, load 0.5-0.85: 199-200 Hz, compute p50 224-244 us p99 385-660 us, wake p50
-#     100-121 us p99 0.3-2.6 ms; fly ratio 1.034/1.040/1.037, flood 1.08, malformed 1.04
-#   09:24-09:27 `ctest -L hil -j2`, load 3.1-4.8 (other work on the host): 10/10 passed
-#   09:27-09:29 with two busy host loops + other work, load 4.3-4.6: 5/5 passed; fly 198.9 Hz,
-#     compute p50 384 us p99 677 us, wake p99 1.1 ms, ratio 1.034; link-flap 192.6 Hz; flood
-#     1.074; malformed 1.014; esc-silent failsafe 0.51 s after take-off
-#   Without SCHED_RR on the host, two busy loops made 3-5 of 6 runs fail (184-187 Hz,
-#   ratio 2-2.7). Telemetry 20 Hz (TELEM_HZ=20) flew too (ratio 1.02-1.13 at load 2.5-4.6).
+# The guest needs the host to itself (tools/vcan-run runs it SCHED_RR 1) and the HIL config
+# copy allows 15 stale-state periods (the guest's host-side stalls). Measured rates, ratios and
+# what made these tests reliable under UML: docs/can-hil-measurements.md.
 # -DOMAV_HIL_CLOSED_LOOP_TESTS=OFF leaves them out.
 option(OMAV_HIL_CLOSED_LOOP_TESTS "Register the closed-loop CAN HIL tests (label hil, hil-closed-loop)" ON)
 if(OMAV_HIL_CLOSED_LOOP_TESTS)
