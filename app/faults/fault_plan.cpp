@@ -27,8 +27,8 @@ bool parse_number(const std::string& text, double& out) {
 
 int FaultPlan::count() const noexcept {
   int n = 0;
-  for (double t : {state_stale_at_s, state_nan_at_s, state_jump_at_s, state_attitude_at_s, cpu_freeze_at_s,
-                   actuator_error_at_s, nmpc_fail_at_s})
+  for (double t : {state_stale_at_s, state_nan_at_s, state_jump_at_s, state_attitude_at_s, state_future_at_s,
+                   state_past_at_s, cpu_freeze_at_s, actuator_error_at_s, nmpc_fail_at_s})
     if (t >= 0.0) ++n;
   return n;
 }
@@ -36,7 +36,8 @@ int FaultPlan::count() const noexcept {
 const char* fault_help() noexcept {
   return "inject a fault at flight time T (s since take-off), repeatable: state-stale@T, "
          "state-nan@T[:SAMPLES] (default: all from T), state-jump@T[:METRES] (2 samples, default 10), "
-         "state-attitude@T[:DEGREES] (2 samples, default 90), cpu-freeze@T[:MS] (default 100), "
+         "state-attitude@T[:DEGREES] (2 samples, default 90), state-future@T[:S] / state-past@T[:S] (one sample "
+         "stamped S s off, default 3600, then silence), cpu-freeze@T[:MS] (default 100), "
          "actuator-error@T, nmpc-fail@T";
 }
 
@@ -80,6 +81,11 @@ void add_fault(const std::string& spec, FaultPlan& plan) {
     if (has_mag && !(std::abs(mag) > 0.0 && std::abs(mag) <= 180.0)) fail(spec, "the rotation must be in (0, 180] degrees");
     set_time(plan.state_attitude_at_s);
     if (has_mag) plan.state_attitude_deg = mag;
+  } else if (kind == "state-future" || kind == "state-past") {
+    if (has_mag && !(mag > 0.0 && mag <= 1e9)) fail(spec, "the stamp offset must be in (0, 1e9] s");
+    const bool future = kind == "state-future";
+    set_time(future ? plan.state_future_at_s : plan.state_past_at_s);
+    if (has_mag) (future ? plan.state_future_s : plan.state_past_s) = mag;
   } else if (kind == "cpu-freeze") {
     if (has_mag && !(mag > 0.0 && mag <= 1000.0)) fail(spec, "the freeze must be in (0, 1000] ms");
     set_time(plan.cpu_freeze_at_s);
@@ -92,7 +98,8 @@ void add_fault(const std::string& spec, FaultPlan& plan) {
     set_time(plan.nmpc_fail_at_s);
   } else {
     fail(spec, "unknown kind '" + kind +
-                   "' (expected state-stale|state-nan|state-jump|state-attitude|cpu-freeze|actuator-error|nmpc-fail)");
+                   "' (expected state-stale|state-nan|state-jump|state-attitude|state-future|state-past|cpu-freeze|"
+                   "actuator-error|nmpc-fail)");
   }
 }
 

@@ -7,6 +7,9 @@
 //   state-nan@T[:N]          the next N samples (default: every one from T on) carry NaN position
 //   state-jump@T[:M]         2 samples off by M metres in x_W (default 10): a mocap glitch
 //   state-attitude@T[:DEG]   2 samples rotated by DEG about x_B (default 90)
+//   state-future@T[:S]       the sample at T is stamped S s in the future (default 3600),
+//                            then the input goes silent: a sender's clock jump or a forgery
+//   state-past@T[:S]         the same with a stamp S s in the past (default 3600)
 //   cpu-freeze@T[:MS]        the flight step is not run for MS ms (default 100) while the
 //                            world goes on: a frozen CPU (omav_fc: the sim/alloc CPU is held)
 //   actuator-error@T         the actuator output reports bus errors from T on
@@ -25,6 +28,10 @@ struct FaultPlan {
   double state_jump_m{10.0};
   double state_attitude_at_s{-1.0};
   double state_attitude_deg{90.0};
+  double state_future_at_s{-1.0};
+  double state_future_s{3600.0};
+  double state_past_at_s{-1.0};
+  double state_past_s{3600.0};
   double cpu_freeze_at_s{-1.0};
   double cpu_freeze_ms{100.0};
   double actuator_error_at_s{-1.0};

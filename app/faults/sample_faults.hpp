@@ -1,5 +1,5 @@
 #pragma once
-// State-sample faults of a FaultPlan (state-stale, state-nan, state-jump, state-attitude),
+// State-sample faults of a FaultPlan (state-stale, -nan, -jump, -attitude, -future, -past),
 // applied by both binaries to each sample read from the HAL before it reaches the flight
 // step. Counts new samples by their seq. noexcept, allocation-free.
 #include <cmath>
@@ -9,6 +9,7 @@
 #include "app/faults/fault_plan.hpp"
 #include "core/math/quaternion.hpp"
 #include "hal/state_input.hpp"
+#include "hal/time_base.hpp"
 
 namespace omav::faults {
 
@@ -21,7 +22,9 @@ class SampleFaults {
   void apply(bool flying, double t_s, hal::StateMeasurement& m) noexcept {
     auto due = [&](double at) { return flying && at >= 0.0 && t_s >= at; };
     const bool fresh = !have_held_ || m.seq != last_seq_;
-    if (!fresh || (due(p_.state_stale_at_s) && have_held_)) {
+    const bool silent = due(p_.state_stale_at_s) || (due(p_.state_future_at_s) && stamp_done_) ||
+                        (due(p_.state_past_at_s) && stamp_done_);
+    if (!fresh || (silent && have_held_)) {
       m = held_;  // a repeat reads the same (corrupted) sample; a silent input repeats the last
       return;
     }
@@ -41,6 +44,12 @@ class SampleFaults {
       ++injected_;
       m.x.q_WB = m.x.q_WB * quat_exp(Vec3(p_.state_attitude_deg * M_PI / 180.0, 0.0, 0.0));
     }
+    if (!stamp_done_ && (due(p_.state_future_at_s) || due(p_.state_past_at_s))) {
+      stamp_done_ = true;  // one sample with a forged stamp, then silence
+      ++injected_;
+      const double off_s = due(p_.state_future_at_s) ? p_.state_future_s : -p_.state_past_s;
+      m.stamp_ns = hal::saturating_add(m.stamp_ns, static_cast<std::int64_t>(off_s * 1e9));
+    }
     held_ = m;
     have_held_ = true;
   }
@@ -57,6 +66,7 @@ class SampleFaults {
   hal::StateMeasurement held_;
   bool have_held_{false};
   int nan_done_{0}, jump_done_{0}, att_done_{0};
+  bool stamp_done_{false};
   std::uint64_t injected_{0};
 };
 

@@ -133,6 +133,47 @@ TEST(SimRunner, WithoutObserverAPositionJumpReachesTheController) {
   EXPECT_NEAR(max_lateral_force_cmd(faulty), 40.0, 1e-9);
 }
 
+// Issue 15 in lock-step: one sample stamped an hour ahead (or an hour back) at t = 5 s, then
+// silence: the stale failsafe within the stale time (3 NMPC periods), then hover hold for the
+// hold timeout (1 s) and disarm. Without the lower age bound the forged sample would be
+// "fresh" for an hour and the NMPC would fly on it.
+TEST(SimRunner, OneForgedStampThenSilenceIsTheStaleFailsafe) {
+  for (const char* fault : {"state-future@5", "state-past@5"}) {
+    SimOptions o;
+    o.controller = "nmpc-ekf";
+    o.duration_s = 8.0;
+    faults::add_fault(fault, o.faults);
+    const SimRun run = run_simulation(root(), o);
+    const flight::AllocationStatus& s = run.status.alloc;
+    EXPECT_EQ(s.reason, flight::FailsafeReason::kStateStale) << fault;
+    EXPECT_EQ(s.mode, flight::FlightMode::kDisarmed) << fault;
+    // NMPC ticks from take-off to 5 s + 30 ms at most (one tick more for the sample at 5 s).
+    EXPECT_GE(s.nmpc_ticks, 1000u) << fault;
+    EXPECT_LE(s.nmpc_ticks, 1008u) << fault;
+    EXPECT_EQ(s.hold_ticks, 200u) << fault;  // hold_timeout_s 1.0 at 5 ms
+    EXPECT_EQ(run.faults_injected, 1u);
+  }
+}
+
+// cpu-freeze in lock-step: the flight step is not run for 100 ms while the world goes on with
+// the held command (as omav_fc on a frozen CPU). The first sample after it is fresh, so no
+// state failsafe; the 100 ms gap makes the EKF resync instead of predicting across it, and
+// the NMPC (silent for 10 cycles, within nmpc_bad_cycles 15) flies on.
+TEST(SimRunner, AfterAFrozenFlightStepTheEkfResyncsAndTheNmpcFliesOn) {
+  SimOptions o;
+  o.controller = "nmpc-ekf";
+  o.duration_s = 6.0;
+  faults::add_fault("cpu-freeze@3:100", o.faults);
+  const SimRun run = run_simulation(root(), o);
+  const flight::AllocationStatus& s = run.status.alloc;
+  EXPECT_EQ(s.observer.resyncs, 1u);
+  EXPECT_EQ(s.mode, flight::FlightMode::kTracking);
+  EXPECT_EQ(s.reason, flight::FailsafeReason::kNone);
+  // The track tick at −5 ms, 6 s at 200 Hz from t = 0 (both ends), minus the 20 frozen ticks.
+  EXPECT_EQ(s.nmpc_ticks, 1u + 1201u - 20u);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(run.metrics.position[k].max_abs, 0.1) << k;
+}
+
 TEST(SimRunner, FaultSpecsParseAndBadOnesAreRefused) {
   faults::FaultPlan p;
   faults::add_fault("state-attitude@15:90", p);
@@ -163,6 +204,7 @@ TEST(SimRunner, FaultSpecsParseAndBadOnesAreRefused) {
   refused("state-stale@1:3", "takes no magnitude");
   refused("state-jump@2", "given twice");
   refused("cpu-freeze@1:5000", "(0, 1000] ms");
+  refused("state-future@1:0", "(0, 1e9] s");
 }
 
 int run_cli(const std::string& args, std::string& output) {

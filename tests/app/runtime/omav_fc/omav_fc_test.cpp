@@ -338,6 +338,28 @@ TEST(OmavFc, StaleStateEntersFailsafeThenDisarmsAfterTheHoldTimeout) {
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
 }
 
+// Issue 15: one sample stamped an hour in the future (or in the far past), then silence. The
+// stamp must not make the sample "fresh" for an hour: the failsafe acts as for a stale state,
+// within the stale time, and disarms after the hold timeout.
+TEST(OmavFc, OneForgedStampThenSilenceIsTheStaleFailsafe) {
+  for (const char* fault : {"state-future@2", "state-past@2"}) {
+    const fs::path d = fresh_dir(fault[6] == 'f' ? "future" : "past");
+    const ProcResult r = fly(d, 8.0, {"--fault", fault});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const json rt = load(d / "runtime.json");
+    EXPECT_EQ(rt["failsafe"]["reason"].get<std::string>(), "state_stale") << fault;
+    EXPECT_EQ(rt["failsafe"]["final_mode"].get<std::string>(), "disarmed") << fault;
+    EXPECT_EQ(rt["state_input"][fault[6] == 'f' ? "withheld_future" : "withheld_stale"].get<int>(), 1) << fault;
+    // Last NMPC tick within the stale time (30 ms, + one tick) of the last good sample at 2 s.
+    const double last_nmpc =
+        rt["failsafe"]["last_tracking_t_s"].get<double>() - rt["failsafe"]["takeoff_s"].get<double>();
+    EXPECT_GE(last_nmpc, 2.0) << fault;
+    EXPECT_LE(last_nmpc, 2.05) << fault;
+    EXPECT_LE(rt["flight_s"].get<double>(), 3.6) << fault;
+    EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0) << fault;
+  }
+}
+
 // NaN in the state: failsafe (state invalid); no NaN ever reaches the HAL.
 TEST(OmavFc, NanStateEntersFailsafeAndNoNanReachesTheHal) {
   const fs::path d = fresh_dir("nan");
