@@ -166,6 +166,14 @@ can:
     tilt_error_limit_rad: 0.2            # |commanded − reported| above this ...
     tilt_error_time_s: 0.5               # ... for longer than this: fault
     health_fault_fails_write: true       # faults surface as HAL write errors (failsafe input)
+  state_input:                           # UDP state samples (--state-port; drivers/udp_state)
+    source: any                          # any, A.B.C.D or A.B.C.D:PORT: other senders dropped
+    max_position_m: 1000.0               # plausibility (norms; beyond, NaN, inf: rejected)
+    max_velocity_m_s: 50.0
+    max_rate_rad_s: 35.0
+    max_quat_norm_error: 0.05            # | |q| - 1 |
+    stamp_future_tolerance_s: 0.002      # stamp vs CLOCK_MONOTONIC at receive: ahead by more,
+    stamp_max_age_s: 0.1                 # or older than this: rejected (counted)
 
 # Disturbance observer (paper section III-C, eq. 16-19; issue 4): error-state EKF on pose,
 # twist, Δf (world) and Δτ (body). See core/estimation/ekf_params.hpp for every number.

@@ -97,6 +97,17 @@ CanConfig parse_can(const YamlNode& root) {
   p.tilt_error_limit_rad = t.positive("tilt_error_limit_rad");
   p.tilt_error_time_s = t.non_negative("tilt_error_time_s");
   p.health_fault_fails_write = t.boolean("health_fault_fails_write");
+
+  const YamlNode si = c.child("state_input");
+  auto& sp = out.state_input;
+  std::string err;
+  if (!drivers::udp_state::parse_source(si.string("source"), sp.source, &err)) si.fail("source", err);
+  sp.limits.max_position_m = si.in_range("max_position_m", 1.0, 1e6);
+  sp.limits.max_velocity_m_s = si.in_range("max_velocity_m_s", 0.1, 1e3);
+  sp.limits.max_rate_rad_s = si.in_range("max_rate_rad_s", 0.1, 1e3);
+  sp.limits.max_quat_norm_error = si.in_range("max_quat_norm_error", 1e-6, 0.5);
+  sp.stamp.future_tolerance_ns = hal::s_to_ns(si.in_range("stamp_future_tolerance_s", 0.0, 1.0));
+  sp.stamp.max_age_ns = hal::s_to_ns(si.in_range("stamp_max_age_s", 0.001, 10.0));
   return out;
 }
 

@@ -5,12 +5,14 @@
 // Start-up only; every error is a ConfigError naming the file and key.
 #include "app/config/yaml_reader.hpp"
 #include "drivers/can_hal/can_actuator_params.hpp"
+#include "drivers/udp_state/udp_state.hpp"
 
 namespace omav::config {
 
 struct CanConfig {
   drivers::can_hal::CanActuatorParams actuators;
   int rx_fifo_priority{0};  // receive thread SCHED_FIFO priority, 0 = SCHED_OTHER
+  drivers::udp_state::UdpStateParams state_input;
 };
 
 CanConfig parse_can(const YamlNode& root);

@@ -44,7 +44,7 @@ bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint1
     return false;
   }
   can_.output().set_command_clock(&cmd_clock_);
-  if (!udp_.open(state_port, &e)) {
+  if (!udp_.open(state_port, cfg.state_input, &e)) {
     *error = "--hal can: state input UDP port " + std::to_string(state_port) + ": " + e;
     can_.close();
     return false;

@@ -48,7 +48,7 @@ void encode_state(const hal::StateMeasurement& m, std::uint8_t (&out)[kStatePack
   put_f(out + 96, m.x.q_WB.z());
 }
 
-bool decode_state(const std::uint8_t* p, std::size_t n, hal::StateMeasurement& out) noexcept {
+bool decode_state_fields(const std::uint8_t* p, std::size_t n, hal::StateMeasurement& out) noexcept {
   if (n != kStatePacketBytes || p[0] != 'O' || p[1] != 'M' || p[2] != 'S' || p[3] != 'T' ||
       get_u(p + 4, 2) != kStatePacketVersion)
     return false;
@@ -62,6 +62,13 @@ bool decode_state(const std::uint8_t* p, std::size_t n, hal::StateMeasurement& o
     m.x.w_B_rad_s[i] = get_f(p + 104 + 8 * i);
   }
   m.x.q_WB = Quat(get_f(p + 72), get_f(p + 80), get_f(p + 88), get_f(p + 96));
+  out = m;
+  return true;
+}
+
+bool decode_state(const std::uint8_t* p, std::size_t n, hal::StateMeasurement& out) noexcept {
+  hal::StateMeasurement m;
+  if (!decode_state_fields(p, n, m)) return false;
   const bool finite = m.x.p_W_m.allFinite() && m.x.v_B_m_s.allFinite() && m.x.w_B_rad_s.allFinite() &&
                       m.x.q_WB.coeffs().allFinite();
   if (!finite) return false;

@@ -25,7 +25,9 @@ inline constexpr std::size_t kStatePacketBytes = 128;
 inline constexpr std::uint16_t kStatePacketVersion = 1;
 
 void encode_state(const hal::StateMeasurement& m, std::uint8_t (&out)[kStatePacketBytes]) noexcept;
-/// False for a wrong size, magic or version, or any non-finite number.
+/// False for a wrong size, magic or version; numbers as sent (NaN/inf pass: check them).
+bool decode_state_fields(const std::uint8_t* p, std::size_t n, hal::StateMeasurement& out) noexcept;
+/// decode_state_fields(), and false for any non-finite number.
 bool decode_state(const std::uint8_t* p, std::size_t n, hal::StateMeasurement& out) noexcept;
 
 }  // namespace omav::drivers::udp_state

@@ -37,6 +37,14 @@ can:
     tilt_error_limit_rad: 0.15
     tilt_error_time_s: 0.4
     health_fault_fails_write: false
+  state_input:
+    source: 127.0.0.1:47801
+    max_position_m: 200.0
+    max_velocity_m_s: 20.0
+    max_rate_rad_s: 10.0
+    max_quat_norm_error: 0.01
+    stamp_future_tolerance_s: 0.001
+    stamp_max_age_s: 0.05
 )";
 
 using test::replace;
@@ -76,12 +84,31 @@ TEST(CanConfig, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(p.tilt_error_limit_rad, 0.15);
   EXPECT_DOUBLE_EQ(p.tilt_error_time_s, 0.4);
   EXPECT_FALSE(p.health_fault_fails_write);
+  const auto& si = c.state_input;
+  EXPECT_FALSE(si.source.any);
+  EXPECT_EQ(si.source.addr_host, 0x7F000001u);
+  EXPECT_EQ(si.source.port, 47801);
+  EXPECT_DOUBLE_EQ(si.limits.max_position_m, 200.0);
+  EXPECT_DOUBLE_EQ(si.limits.max_velocity_m_s, 20.0);
+  EXPECT_DOUBLE_EQ(si.limits.max_rate_rad_s, 10.0);
+  EXPECT_DOUBLE_EQ(si.limits.max_quat_norm_error, 0.01);
+  EXPECT_EQ(si.stamp.future_tolerance_ns, 1'000'000);
+  EXPECT_EQ(si.stamp.max_age_ns, 50'000'000);
 }
 
 TEST(CanConfig, ProjectConfigParses) {
   const auto c = parse_can(YamlNode::load_file(std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml"));
   EXPECT_EQ(c.actuators.n_rotors, 12);
   EXPECT_EQ(c.actuators.n_servos, 6);
+  // The shipped state-input keys are the driver's defaults.
+  const drivers::udp_state::UdpStateParams d;
+  EXPECT_TRUE(c.state_input.source.any);
+  EXPECT_EQ(c.state_input.limits.max_position_m, d.limits.max_position_m);
+  EXPECT_EQ(c.state_input.limits.max_velocity_m_s, d.limits.max_velocity_m_s);
+  EXPECT_EQ(c.state_input.limits.max_rate_rad_s, d.limits.max_rate_rad_s);
+  EXPECT_EQ(c.state_input.limits.max_quat_norm_error, d.limits.max_quat_norm_error);
+  EXPECT_EQ(c.state_input.stamp.future_tolerance_ns, d.stamp.future_tolerance_ns);
+  EXPECT_EQ(c.state_input.stamp.max_age_ns, d.stamp.max_age_ns);
 }
 
 TEST(CanConfig, EveryErrorNamesItsKey) {
@@ -119,6 +146,15 @@ TEST(CanConfig, EveryErrorNamesItsKey) {
   expect_error(replace(kGood, "tilt_error_limit_rad: 0.15", "tilt_error_limit_rad: 0"), "can.telemetry.tilt_error_limit_rad", "positive");
   expect_error(replace(kGood, "tilt_error_time_s: 0.4", "tilt_error_time_s: -0.1"), "can.telemetry.tilt_error_time_s", "non-negative");
   expect_error(replace(kGood, "health_fault_fails_write: false", "health_fault_fails_write: 3"), "can.telemetry.health_fault_fails_write", "true or false");
+  expect_error(replace(kGood, "  state_input:", "  state_inputs:"), "can.state_input", "key is missing");
+  expect_error(replace(kGood, "source: 127.0.0.1:47801", "source: localhost"), "can.state_input.source", "expected any, A.B.C.D or A.B.C.D:PORT");
+  expect_error(replace(kGood, "source: 127.0.0.1:47801", "source: 127.0.0.1:0"), "can.state_input.source", "port not in 1..65535");
+  expect_error(replace(kGood, "max_position_m: 200.0", "max_position_m: 1e308"), "can.state_input.max_position_m", "[1, 1e+06]");
+  expect_error(replace(kGood, "max_velocity_m_s: 20.0", "max_velocity_m_s: .nan"), "can.state_input.max_velocity_m_s", "finite");
+  expect_error(replace(kGood, "max_rate_rad_s: 10.0", "max_rate_rad_s: 0"), "can.state_input.max_rate_rad_s", "[0.1, 1000]");
+  expect_error(replace(kGood, "max_quat_norm_error: 0.01", "max_quat_norm_error: 0"), "can.state_input.max_quat_norm_error", "[1e-06, 0.5]");
+  expect_error(replace(kGood, "stamp_future_tolerance_s: 0.001", "stamp_future_tolerance_s: -0.001"), "can.state_input.stamp_future_tolerance_s", "[0, 1]");
+  expect_error(replace(kGood, "stamp_max_age_s: 0.05", "stamp_max_age_s: 3600"), "can.state_input.stamp_max_age_s", "[0.001, 10]");
 }
 
 }  // namespace

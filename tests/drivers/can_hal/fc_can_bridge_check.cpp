@@ -16,6 +16,13 @@ namespace {
 using omav::drivers::udp_state::UdpStateInput;
 using omav::drivers::udp_state::UdpStateSender;
 
+// The UDP input's receive clock (CLOCK_MONOTONIC time base), set next to each sample's stamp
+// so the input's stamp check passes.
+struct SettableClock final : omav::hal::Clock {
+  std::int64_t t{0};
+  std::int64_t now_ns() const noexcept override { return t; }
+};
+
 struct FixedTimeBase final : omav::fc::TimeBase {
   std::int64_t t0{0};
   std::int64_t t0_ns() const noexcept override { return t0; }
@@ -41,6 +48,8 @@ bool read_eventually(omav::hal::StateInput& in, omav::hal::StateMeasurement& out
 
 TEST(FcCanBridge, StateStampsMoveFromSenderMonotonicToRuntimeTime) {
   UdpStateInput udp;
+  SettableClock rx_clock;
+  udp.set_clock(&rx_clock);
   std::string err;
   ASSERT_TRUE(udp.open(0, &err)) << err;
   UdpStateSender tx;
@@ -49,6 +58,7 @@ TEST(FcCanBridge, StateStampsMoveFromSenderMonotonicToRuntimeTime) {
   FixedTimeBase tb;
   tb.t0 = 2'000'000'000;
 
+  rx_clock.t = 5'000'000'123;
   ASSERT_TRUE(tx.send(sample(5'000'000'123, 1)));
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   omav::hal::StateMeasurement out;
@@ -67,6 +77,8 @@ TEST(FcCanBridge, StateStampsMoveFromSenderMonotonicToRuntimeTime) {
 
 TEST(FcCanBridge, StateReadIsHeapFree) {
   UdpStateInput udp;
+  SettableClock rx_clock;
+  udp.set_clock(&rx_clock);
   std::string err;
   ASSERT_TRUE(udp.open(0, &err)) << err;
   UdpStateSender tx;
@@ -79,7 +91,8 @@ TEST(FcCanBridge, StateReadIsHeapFree) {
   std::size_t got = 0;
   omav::test::HeapGuard g;
   for (std::uint32_t k = 1; k <= 100; ++k) {
-    tx.send(sample(1000 + 5'000'000 * k, k));
+    rx_clock.t = 1000 + 5'000'000 * static_cast<std::int64_t>(k);
+    tx.send(sample(rx_clock.t, k));
     if (read_eventually(in, out, k) && out.stamp_ns == 5'000'000 * static_cast<std::int64_t>(k)) ++got;
   }
   EXPECT_EQ(g.count(), 0u);
