@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -120,15 +121,21 @@ long long to_int(const std::string& s, long long lo, long long hi, const std::st
   return v;
 }
 
-float to_float(const std::string& s, const std::string& what) {
-  std::size_t pos = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &pos);
-  } catch (const std::exception&) {
-    throw std::invalid_argument(what + ": expected a number, got '" + s + "'");
-  }
-  if (pos != s.size()) throw std::invalid_argument(what + ": expected a number, got '" + s + "'");
+// A float16 field: a finite number within ±65504 (the binary16 range); anything else (1e300,
+// 70000, inf, nan) is an error naming the field rather than silently saturated, sent as inf or
+// as NaN. nan_ok: the field's DSDL says NaN means "unknown" (actuator.Status): nan and -nan
+// are accepted (0x7FFF / 0xFFFF on the wire).
+float to_float16(const std::string& s, const std::string& what, bool nan_ok = false) {
+  const std::string range =
+      std::string("a finite number in [-65504, 65504] (float16)") + (nan_ok ? " or nan (unknown)" : "");
+  char* end = nullptr;
+  // strtod: overflow gives ±HUGE_VAL (caught by the range check), underflow a tiny value
+  // (float16 0, which is right).
+  const double v = s.empty() || std::isspace(static_cast<unsigned char>(s[0])) ? 0.0 : std::strtod(s.c_str(), &end);
+  if (end == nullptr || end == s.c_str() || *end != '\0')
+    throw std::invalid_argument(what + ": expected " + range + ", got '" + s + "'");
+  if (nan_ok && std::isnan(v)) return static_cast<float>(v);
+  if (!(std::fabs(v) <= 65504.0)) throw std::invalid_argument(what + ": " + s + " is outside " + range);
   return static_cast<float>(v);
 }
 
@@ -160,6 +167,38 @@ std::vector<std::pair<std::string, std::string>> kv(const std::vector<std::strin
   return out;
 }
 
+// "SEC[.FRAC]" (decimal digits only, FRAC 1..9 digits) -> ns, exactly; false with *why for
+// anything else, including more than 9 fraction digits and a time beyond int64 ns (~292 years).
+bool parse_stamp(const std::string& t, std::int64_t& ns, std::string* why) {
+  const auto dot = t.find('.');
+  const std::string sec = t.substr(0, dot);
+  const std::string frac = dot == std::string::npos ? "" : t.substr(dot + 1);
+  const auto digits = [](const std::string& d) {
+    return !d.empty() && d.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(sec) || (dot != std::string::npos && !digits(frac))) {
+    *why = "expected SECONDS[.FRACTION] in decimal digits";
+    return false;
+  }
+  if (frac.size() > 9) {
+    *why = "more than 9 fraction digits (finer than 1 ns)";
+    return false;
+  }
+  constexpr std::int64_t kMaxSec = 9'223'372'035;  // (INT64_MAX - 999999999) / 1e9, rounded down
+  std::int64_t s = 0;
+  for (char c : sec) {
+    s = s * 10 + (c - '0');
+    if (s > kMaxSec) {
+      *why = "seconds beyond " + std::to_string(kMaxSec) + " (int64 nanoseconds)";
+      return false;
+    }
+  }
+  std::int64_t f = 0;
+  for (std::size_t k = 0; k < 9; ++k) f = f * 10 + (k < frac.size() ? frac[k] - '0' : 0);
+  ns = s * 1'000'000'000 + f;
+  return true;
+}
+
 }  // namespace
 
 std::optional<ParsedLine> parse_frame_line(const std::string& line, std::string* why) {
@@ -173,19 +212,16 @@ std::optional<ParsedLine> parse_frame_line(const std::string& line, std::string*
   }
   std::size_t i = 0;
   if (w[0].front() == '(') {  // candump -L: (sec.usec) iface frame
-    const std::string t = w[0].substr(1, w[0].size() - 2);
-    const auto dot = t.find('.');
-    try {
-      const long long sec = std::stoll(t.substr(0, dot));
-      const std::string frac = dot == std::string::npos ? "0" : t.substr(dot + 1);
-      long long ns = std::stoll(frac);
-      for (std::size_t k = frac.size(); k < 9; ++k) ns *= 10;
-      p.time_ns = sec * 1'000'000'000 + ns;
-      p.has_time = true;
-    } catch (const std::exception&) {
-      *why = "bad timestamp '" + w[0] + "'";
+    std::string bad;
+    if (w[0].size() < 2 || w[0].back() != ')')
+      bad = "no closing ')'";
+    else
+      (void)parse_stamp(w[0].substr(1, w[0].size() - 2), p.time_ns, &bad);
+    if (!bad.empty()) {
+      *why = "bad timestamp '" + w[0] + "': " + bad;
       return std::nullopt;
     }
+    p.has_time = true;
     i = 1;
   }
   if (i < w.size() && w[i].find('#') == std::string::npos && i + 1 < w.size()) p.iface = w[i++];
@@ -316,7 +352,7 @@ std::vector<std::uint8_t> encode_values(const std::string& type, const std::vect
       c.actuator_id = static_cast<std::uint8_t>(to_int(v.substr(0, a), 0, 255, "actuator id"));
       c.command_type = static_cast<std::uint8_t>(
           name_or_int(v.substr(a + 1, b - a - 1), command_type_name, 255, "command type"));
-      c.command_value = to_float(v.substr(b + 1), "command value");
+      c.command_value = to_float16(v.substr(b + 1), "actuator-array command " + std::to_string(i) + " value");
     }
     n = dc::encode(m, buf.data(), buf.size());
     *out_type = &dc::kActuatorArrayCommand;
@@ -333,9 +369,9 @@ std::vector<std::uint8_t> encode_values(const std::string& type, const std::vect
     dc::EscStatus m;
     for (const auto& [k, v] : kv(values, {"error_count", "voltage", "current", "temperature", "rpm", "power", "index"})) {
       if (k == "error_count") m.error_count = static_cast<std::uint32_t>(to_int(v, 0, 0xFFFFFFFFll, k));
-      else if (k == "voltage") m.voltage_V = to_float(v, k);
-      else if (k == "current") m.current_A = to_float(v, k);
-      else if (k == "temperature") m.temperature_K = to_float(v, k);
+      else if (k == "voltage") m.voltage_V = to_float16(v, "esc-status " + k);
+      else if (k == "current") m.current_A = to_float16(v, "esc-status " + k);
+      else if (k == "temperature") m.temperature_K = to_float16(v, "esc-status " + k);
       else if (k == "rpm") m.rpm = static_cast<std::int32_t>(to_int(v, -131072, 131071, k));
       else if (k == "power") m.power_rating_pct = static_cast<std::uint8_t>(to_int(v, 0, 127, k));
       else m.esc_index = static_cast<std::uint8_t>(to_int(v, 0, 31, k));
@@ -346,9 +382,9 @@ std::vector<std::uint8_t> encode_values(const std::string& type, const std::vect
     dc::ActuatorStatus m;
     for (const auto& [k, v] : kv(values, {"id", "position", "force", "speed", "power"})) {
       if (k == "id") m.actuator_id = static_cast<std::uint8_t>(to_int(v, 0, 255, k));
-      else if (k == "position") m.position = to_float(v, k);
-      else if (k == "force") m.force = to_float(v, k);
-      else if (k == "speed") m.speed = to_float(v, k);
+      else if (k == "position") m.position = to_float16(v, "actuator-status " + k, true);
+      else if (k == "force") m.force = to_float16(v, "actuator-status " + k, true);
+      else if (k == "speed") m.speed = to_float16(v, "actuator-status " + k, true);
       else m.power_rating_pct = static_cast<std::uint8_t>(to_int(v, 0, 127, k));
     }
     n = dc::encode(m, buf.data(), buf.size());
@@ -383,7 +419,8 @@ std::string format_counters(const dc::RxCounters& c) {
   o << "frames=" << c.frames << " transfers=" << c.transfers << " crc_errors=" << c.crc_errors
     << " toggle_errors=" << c.toggle_errors << " malformed=" << c.malformed << " missed_start=" << c.missed_start
     << " interrupted=" << c.interrupted << " timeouts=" << c.timeouts << " duplicates=" << c.duplicates
-    << " tid_gaps=" << c.tid_gaps << " unknown_type=" << c.unknown_type << " ignored=" << c.ignored;
+    << " tid_gaps=" << c.tid_gaps << " unknown_type=" << c.unknown_type << " ignored=" << c.ignored
+    << " no_session=" << c.no_session;
   return o.str();
 }
 

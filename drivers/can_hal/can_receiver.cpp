@@ -35,7 +35,7 @@ CanReceiver::Snapshot CanReceiver::snapshot() const noexcept {
   constexpr auto r = std::memory_order_relaxed;
   return Snapshot{frames_.load(r),  transfers_.load(r), crc_.load(r),  toggle_.load(r),
                   malformed_.load(r), missed_.load(r),  gaps_.load(r), telemetry_.malformed(),
-                  timeouts_.load(r), interrupted_.load(r), duplicates_.load(r)};
+                  timeouts_.load(r), interrupted_.load(r), duplicates_.load(r), no_session_.load(r)};
 }
 
 void CanReceiver::loop() noexcept {
@@ -71,6 +71,7 @@ void CanReceiver::loop() noexcept {
         timeouts_.store(c.timeouts, r);
         interrupted_.store(c.interrupted, r);
         duplicates_.store(c.duplicates, r);
+        no_session_.store(c.no_session, r);
         if (n < socketcan::SocketCan::kMaxBatch) break;  // drained: back to poll
       }
     }

@@ -25,7 +25,7 @@ class CanReceiver {
   /// receive thread after every frame; relaxed atomics, for logging and tests).
   struct Snapshot {
     std::uint64_t frames, transfers, crc_errors, toggle_errors, malformed, missed_start, tid_gaps,
-        telemetry_malformed, timeouts, interrupted, duplicates;
+        telemetry_malformed, timeouts, interrupted, duplicates, no_session;
   };
   Snapshot snapshot() const noexcept;
   std::uint64_t transfers() const noexcept { return transfers_.load(std::memory_order_relaxed); }
@@ -38,7 +38,7 @@ class CanReceiver {
   std::atomic<bool> run_{false};
   std::atomic<std::uint64_t> transfers_{0};
   std::atomic<std::uint64_t> frames_{0}, crc_{0}, toggle_{0}, malformed_{0}, missed_{0}, gaps_{0}, timeouts_{0},
-      interrupted_{0}, duplicates_{0};
+      interrupted_{0}, duplicates_{0}, no_session_{0};
   std::thread th_;
 };
 

@@ -17,32 +17,34 @@ float float_of(std::uint32_t u) noexcept {
 }
 }  // namespace
 
-std::uint16_t float16_from_float(float f) noexcept {
+std::uint16_t float16_from_float_raw(float f) noexcept {
   const std::uint32_t u = bits_of(f);
   const auto sign = static_cast<std::uint16_t>((u >> 16) & 0x8000u);
   const std::uint32_t exp = (u >> 23) & 0xFFu;
-  std::uint32_t man = u & 0x7FFFFFu;
-  if (exp == 0xFFu) {  // inf or NaN (quiet NaN keeps a mantissa bit)
-    return static_cast<std::uint16_t>(sign | 0x7C00u | (man != 0 ? 0x200u : 0u));
-  }
+  const std::uint32_t man = u & 0x7FFFFFu;
+  if (exp == 0xFFu) return static_cast<std::uint16_t>(sign | (man != 0 ? 0x7FFFu : 0x7C00u));
   const int e = static_cast<int>(exp) - 127 + 15;  // re-biased exponent
-  if (e >= 31) return static_cast<std::uint16_t>(sign | 0x7BFFu);  // saturate to 65504
+  if (e >= 31) return static_cast<std::uint16_t>(sign | 0x7C00u);
   if (e <= 0) {
-    if (e < -10) return sign;  // below half the smallest subnormal: ±0
-    // Subnormal: mantissa with the implicit 1, shifted right by (14 - e) - ... and rounded.
-    man |= 0x800000u;
-    const auto shift = static_cast<unsigned>(14 - e);  // 24-bit mantissa -> 10-bit field
-    std::uint32_t half = man >> shift;
-    const std::uint32_t rem = man & ((1u << shift) - 1u);
-    const std::uint32_t halfway = 1u << (shift - 1);
-    if (rem > halfway || (rem == halfway && (half & 1u) != 0)) ++half;
+    // Subnormal result: the 24-bit significand shifted right by 14 − e (14..24); the last
+    // bit shifted out is the half-ULP bit: set -> round the magnitude up (ties away).
+    if (e < -10) return sign;  // below half the smallest subnormal (2^-25): ±0
+    const std::uint32_t m = man | 0x800000u;
+    const auto shift = static_cast<unsigned>(14 - e);
+    const std::uint32_t half = (m >> shift) + ((m >> (shift - 1)) & 1u);  // 0x400: smallest normal
     return static_cast<std::uint16_t>(sign | half);
   }
-  std::uint32_t half = (static_cast<std::uint32_t>(e) << 10) | (man >> 13);
-  const std::uint32_t rem = man & 0x1FFFu;
-  if (rem > 0x1000u || (rem == 0x1000u && (half & 1u) != 0)) ++half;  // may carry into exp
-  if (half >= 0x7C00u) return static_cast<std::uint16_t>(sign | 0x7BFFu);  // rounded past max
-  return static_cast<std::uint16_t>(sign | half);
+  // Normal: keep 10 mantissa bits; bit 12 is the half-ULP bit. A carry may run into the
+  // exponent (correct: the next binade), up to 0x7C00 = inf.
+  const std::uint32_t half = ((static_cast<std::uint32_t>(e) << 10) | (man >> 13)) + ((man >> 12) & 1u);
+  return static_cast<std::uint16_t>(sign | (half >= 0x7C00u ? 0x7C00u : half));
+}
+
+std::uint16_t float16_from_float(float f) noexcept {
+  const std::uint16_t h = float16_from_float_raw(f);
+  const bool finite = ((bits_of(f) >> 23) & 0xFFu) != 0xFFu;
+  if (finite && (h & 0x7FFFu) == 0x7C00u) return static_cast<std::uint16_t>((h & 0x8000u) | 0x7BFFu);
+  return h;
 }
 
 float float16_to_float(std::uint16_t h) noexcept {

@@ -16,14 +16,16 @@ Reassembler::Reassembler(std::int64_t timeout_ns) noexcept
 Reassembler::Session* Reassembler::find_session(std::uint16_t type_id, std::uint8_t node,
                                                 std::int64_t now_ns) noexcept {
   Session* free_slot = nullptr;
-  Session* stale = nullptr;
+  Session* lru = nullptr;  // least recently heard session idle for longer than the timeout
   for (Session& s : sessions_) {
     if (s.used && s.type_id == type_id && s.source_node == node) return &s;
-    if (!s.used && free_slot == nullptr) free_slot = &s;
-    // A session silent for 10 timeouts may be recycled when the table is full.
-    if (s.used && stale == nullptr && now_ns - s.last_frame_ns > 10 * timeout_ns_) stale = &s;
+    if (!s.used) {
+      if (free_slot == nullptr) free_slot = &s;
+    } else if (now_ns - s.last_frame_ns > timeout_ns_ && (lru == nullptr || s.last_frame_ns < lru->last_frame_ns)) {
+      lru = &s;
+    }
   }
-  Session* s = free_slot != nullptr ? free_slot : stale;
+  Session* s = free_slot != nullptr ? free_slot : lru;
   if (s == nullptr) return nullptr;
   *s = Session{};
   s->used = true;

@@ -10,8 +10,17 @@
 //    last+1 (mod 32) counts a gap (transfers lost in between) but is accepted;
 //  - CRC of multi-frame transfers, seeded by the type's signature; length ≤ the type's max;
 //  - a transfer idle longer than the timeout is abandoned.
+// Session table: kMaxSessions = 128 slots. A full OMAV bus needs 39 subjects: our node's
+// esc.RawCommand, actuator.ArrayCommand and NodeStatus (3), 12 ESCs × (esc.Status +
+// NodeStatus) (24), 6 servos × (actuator.Status + NodeStatus) (12); 128 leaves room for
+// ~90 more (other nodes — GNSS, power, a second controller — several types each). When the
+// table is full, the least recently used session idle for longer than the timeout is
+// recycled (its transfer, if any, has timed out and its last transfer id no longer counts
+// for duplicates: nothing is lost but the gap count of that subject's next transfer); if
+// every session was heard within the timeout the frame is dropped and counted (no_session).
 // Frames of unknown types, service frames and anonymous frames are counted and ignored.
 // Real-time safe: accept() is noexcept, O(sessions), never allocates, never blocks.
+// Memory: kMaxSessions × sizeof(Session) (≈ 100 B each: 12.5 kB), fixed.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -34,7 +43,7 @@ struct RxCounters {
   std::uint64_t tid_gaps{0};        // transfer id skipped (transfers lost)
   std::uint64_t unknown_type{0};    // message type not subscribed
   std::uint64_t ignored{0};         // service or anonymous frames
-  std::uint64_t no_session{0};      // session table full
+  std::uint64_t no_session{0};      // table full of sessions heard within the timeout
 };
 
 struct RxTransfer {
@@ -49,7 +58,7 @@ struct RxTransfer {
 
 class Reassembler {
  public:
-  static constexpr std::size_t kMaxSessions = 48;
+  static constexpr std::size_t kMaxSessions = 128;
   static constexpr std::size_t kMaxTypes = 8;
 
   /// Subscribe to types[0..n) (n ≤ kMaxTypes; extra ignored). timeout_ns: the longest gap

@@ -214,16 +214,17 @@ int check(const ch::CanActuatorParams& p, const std::string& log, long ticks, bo
   const long lost_raw = ticks - n_raw, lost_arr = ticks - n_arr;
   std::printf("foreign_frames=%ld ", foreign);
   std::printf("captured_frames=%ld transfers=%llu raw_commands=%ld array_commands=%ld expected=%ld lost_raw=%ld "
-              "lost_array=%ld crc_errors=%llu toggle_errors=%llu malformed=%llu tid_gaps=%llu mismatches=%ld "
+              "lost_array=%ld crc_errors=%llu toggle_errors=%llu malformed=%llu tid_gaps=%llu no_session=%llu mismatches=%ld "
               "capture_s=%.3f frames_per_s=%.0f transfers_per_s=%.1f max_raw_gap_ms=%.2f "
               "max_speed_err_rad_s=%.4f max_tilt_err_rad=%.6f\n",
               frames, static_cast<unsigned long long>(c.transfers), n_raw, n_arr, ticks, lost_raw, lost_arr,
               static_cast<unsigned long long>(c.crc_errors), static_cast<unsigned long long>(c.toggle_errors),
-              static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(c.tid_gaps), bad, dur,
+              static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(c.tid_gaps),
+              static_cast<unsigned long long>(c.no_session), bad, dur,
               dur > 0 ? static_cast<double>(frames) / dur : 0.0, dur > 0 ? static_cast<double>(n_raw) / dur : 0.0,
               static_cast<double>(max_gap_ns) * 1e-6, max_speed_err, max_tilt_err);
   const bool pass = bad == 0 && lost_raw == 0 && lost_arr == 0 && c.crc_errors == 0 && c.toggle_errors == 0 &&
-                    c.malformed == 0 && c.missed_start == 0;
+                    c.malformed == 0 && c.missed_start == 0 && c.no_session == 0;
   std::printf("%s\n", pass ? "PASS" : "FAIL");
   return pass ? 0 : 1;
 }

@@ -1,11 +1,10 @@
-// Bit stream and float16 primitives against values worked out from the specification.
+// Bit stream primitives against values worked out from the specification.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
 #include "drivers/dronecan/bit_stream.hpp"
-#include "drivers/dronecan/float16.hpp"
 
 namespace dc = omav::drivers::dronecan;
 
@@ -57,37 +56,4 @@ TEST(BitStream, OverrunsAreFlaggedNotWritten) {
   EXPECT_TRUE(r.underflow());
 }
 
-// binary16: sign 1, exponent 5 (bias 15), mantissa 10.
-TEST(Float16, EncodesKnownValues) {
-  EXPECT_EQ(dc::float16_from_float(1.0f), 0x3C00);
-  EXPECT_EQ(dc::float16_from_float(-2.0f), 0xC000);
-  EXPECT_EQ(dc::float16_from_float(65504.0f), 0x7BFF);
-  EXPECT_EQ(dc::float16_from_float(0.333251953125f), 0x3555);   // 1.33300781 * 2^-2
-  EXPECT_EQ(dc::float16_from_float(5.9604644775390625e-8f), 0x0001);  // 2^-24, smallest subnormal
-  EXPECT_EQ(dc::float16_from_float(6.103515625e-05f), 0x0400);  // 2^-14, smallest normal
-  EXPECT_EQ(dc::float16_from_float(-0.0f), 0x8000);
-}
-
-TEST(Float16, SaturatesFiniteOverflowButKeepsInfinityAndNan) {
-  EXPECT_EQ(dc::float16_from_float(1e6f), 0x7BFF);
-  EXPECT_EQ(dc::float16_from_float(-1e6f), 0xFBFF);
-  EXPECT_EQ(dc::float16_from_float(std::numeric_limits<float>::infinity()), 0x7C00);
-  EXPECT_TRUE(std::isnan(dc::float16_to_float(dc::float16_from_float(std::nanf("")))));
-}
-
-TEST(Float16, RoundsToNearestEven) {
-  // 1 + 2^-11 is halfway between 1 (0x3C00, even) and 1 + 2^-10 (0x3C01): ties to even.
-  EXPECT_EQ(dc::float16_from_float(1.0f + 0x1p-11f), 0x3C00);
-  // 1 + 3*2^-11 is halfway between 0x3C01 (odd) and 0x3C02: rounds up to even.
-  EXPECT_EQ(dc::float16_from_float(1.0f + 3 * 0x1p-11f), 0x3C02);
-  EXPECT_EQ(dc::float16_from_float(1.0f + 0x1p-11f + 0x1p-20f), 0x3C01);
-}
-
-TEST(Float16, EveryHalfValueRoundTripsExactly) {
-  for (std::uint32_t h = 0; h < 0x10000u; ++h) {
-    const auto hh = static_cast<std::uint16_t>(h);
-    const float f = dc::float16_to_float(hh);
-    if (std::isnan(f)) continue;
-    ASSERT_EQ(dc::float16_from_float(f), hh) << std::hex << h;
-  }
-}
+// float16: tests/drivers/dronecan/float16_test.cpp.
