@@ -78,9 +78,9 @@ std::uint64_t errors(const dc::RxCounters& c) {
 }  // namespace
 
 // The case of issue 15: 127 nodes × 5 types, one transfer every 1 ms (all frames of a transfer
-// at its millisecond), 3 rounds = 1905 transfers, 100 ms timeout. With 48 slots recycled after
-// 10 timeouts: 288 decoded (measured on the old code with this test). Now every subject whose
-// session is idle for more than 100 ms yields its slot: all 1905 decode, no no_session.
+// at its millisecond), 3 rounds = 1905 transfers, 100 ms timeout. Measured with this test: 48
+// slots recycled after 10 timeouts (the old table) 144 decoded, 4929 no_session; 48 slots
+// recycled by age 912. 128 slots recycled by age: all 1905 decode, no no_session.
 TEST(ReassemblerSessions, AHundredTwentySevenNodesTimesFiveTypesAtOneMsAllDecode) {
   dc::Reassembler rx(100 * kMs);
   std::int64_t t = 0;
@@ -100,7 +100,7 @@ TEST(ReassemblerSessions, AHundredTwentySevenNodesTimesFiveTypesAtOneMsAllDecode
 
 // Every subject of a full OMAV bus plus 17 more nodes sending all 5 types (124 subjects), all
 // multi-frame transfers in progress at once (frames interleaved round-robin), 200 cycles
-// 5 ms apart: everything decodes.
+// 5 ms apart: everything decodes (the old 48-slot table: 9600 of 24800).
 TEST(ReassemblerSessions, EveryConcurrentSessionOfAFullOmavBusDecodes) {
   struct Subject {
     int k;
