@@ -41,7 +41,7 @@ bool CanBridge::open(config::CanConfig cfg, const std::string& iface, std::uint1
     return false;
   }
   can_.output().set_command_clock(&cmd_clock_);
-  if (!udp_.open(state_port, &e)) {
+  if (!udp_.open(state_port, cfg.state_input, &e)) {
     *error = "--hal can: state input UDP port " + std::to_string(state_port) + ": " + e;
     can_.close();
     return false;
@@ -61,6 +61,7 @@ nlohmann::json CanBridge::summary(std::int64_t now_mono_ns) {
   const auto rx = can_.rx();
   const auto h = can_.health(now_mono_ns);
   const auto& oc = can_.output().counters();
+  const auto& uc = udp_.counters();
   return nlohmann::json{
       {"iface", iface_},
       {"link_up", can_.socket().link_up()},
@@ -96,21 +97,39 @@ nlohmann::json CanBridge::summary(std::int64_t now_mono_ns) {
       {"servos_silent", h.servos_silent},
       {"escs_erroring", h.escs_erroring},
       {"servos_off_track", h.servos_off_track},
+      {"rx_no_session", rx.no_session},
       {"state_received", udp_.received()},
+      {"state_accepted", uc.accepted.load()},
       {"state_malformed", udp_.malformed()},
-      {"state_out_of_order", udp_.out_of_order()}};
+      {"state_out_of_order", udp_.out_of_order()},
+      {"state_resyncs", uc.resyncs.load()},
+      {"state_wrong_source", uc.wrong_source.load()},
+      {"state_implausible_position", uc.implausible_position.load()},
+      {"state_implausible_velocity", uc.implausible_velocity.load()},
+      {"state_implausible_rate", uc.implausible_rate.load()},
+      {"state_implausible_quaternion", uc.implausible_quaternion.load()},
+      {"state_stamp_future", uc.stamp_future.load()},
+      {"state_stamp_too_old", uc.stamp_too_old.load()}};
 }
 
 std::string CanBridge::status_line(std::int64_t now_mono_ns) const {
   const auto& sc = can_.socket().counters();
   const auto h = can_.health(now_mono_ns);
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "[can %s] link %s tx %llu drop %llu/%llu health %s (esc silent %d) state rx %llu",
+  char buf[320];
+  const auto& uc = udp_.counters();
+  const std::uint64_t refused = uc.malformed.load() + uc.out_of_order.load() + uc.wrong_source.load() +
+                                uc.implausible_position.load() + uc.implausible_velocity.load() +
+                                uc.implausible_rate.load() + uc.implausible_quaternion.load() +
+                                uc.stamp_future.load() + uc.stamp_too_old.load();
+  std::snprintf(buf, sizeof buf,
+                "[can %s] link %s tx %llu drop %llu/%llu health %s (esc silent %d) no_session %llu state rx %llu "
+                "refused %llu",
                 iface_.c_str(), can_.socket().link_up() ? "up" : "DOWN",
                 static_cast<unsigned long long>(sc.tx_frames.load()),
                 static_cast<unsigned long long>(sc.tx_dropped_full.load()),
                 static_cast<unsigned long long>(sc.tx_dropped_down.load()), h.ok ? "ok" : "FAULT", h.escs_silent,
-                static_cast<unsigned long long>(udp_.received()));
+                static_cast<unsigned long long>(can_.rx().no_session), static_cast<unsigned long long>(udp_.received()),
+                static_cast<unsigned long long>(refused));
   return buf;
 }
 
