@@ -100,4 +100,20 @@ CanConfig parse_can(const YamlNode& root) {
   return out;
 }
 
+KeyField can_keys() {
+  using namespace keys;
+  return key("can",
+             mapping({value("iface"), value("node_id"),
+                      key("priorities", mapping({value("esc"), value("servo"), value("status")})),
+                      value("sndbuf_bytes"), value("rx_fifo_priority"), value("node_status_period_s"),
+                      key("escs", mapping({value("slots"), value("index"), value("direction"),
+                                           value("speed_min_rad_s"), value("speed_max_rad_s"),
+                                           value("raw_min"), value("raw_max")})),
+                      key("servos", mapping({value("actuator_id"), value("sign"), value("offset_rad")})),
+                      key("telemetry", mapping({value("required"), value("esc_timeout_s"),
+                                                value("servo_timeout_s"), value("esc_error_limit"),
+                                                value("tilt_error_limit_rad"), value("tilt_error_time_s"),
+                                                value("health_fault_fails_write")}))}));
+}
+
 }  // namespace omav::config

@@ -3,6 +3,7 @@
 // interface, DroneCAN node id and priorities, ESC slots/directions and the rotor-speed →
 // raw-command map, servo actuator ids/signs/offsets, telemetry health thresholds.
 // Start-up only; every error is a ConfigError naming the file and key.
+#include "app/config/key_schema.hpp"
 #include "app/config/yaml_reader.hpp"
 #include "drivers/can_hal/can_actuator_params.hpp"
 
@@ -14,5 +15,7 @@ struct CanConfig {
 };
 
 CanConfig parse_can(const YamlNode& root);
+/// The keys of `can:` (config_keys.hpp), declared next to the parser.
+KeyField can_keys();
 
 }  // namespace omav::config

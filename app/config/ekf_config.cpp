@@ -35,4 +35,17 @@ DisturbanceEkfParams parse_ekf(const YamlNode& root) {
   return p;
 }
 
+KeyField ekf_keys() {
+  using namespace keys;
+  return key("ekf", mapping({value("disturbance_time_constant_s"), value("nominal_measurement_rate_hz"),
+                             value("gate_probability"), value("gate_recovery_samples"),
+                             value("max_measurement_age_s"),
+                             key("process_noise", mapping({value("accel_m_s2_rt_s"), value("ang_accel_rad_s2_rt_s")})),
+                             key("measurement_noise", mapping({value("position_m"), value("attitude_deg"),
+                                                               value("velocity_m_s"), value("rate_rad_s")})),
+                             key("initial_std", mapping({value("position_m"), value("velocity_m_s"),
+                                                         value("attitude_deg"), value("rate_rad_s"),
+                                                         value("force_N"), value("torque_Nm")}))}));
+}
+
 }  // namespace omav::config

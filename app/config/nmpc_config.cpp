@@ -81,4 +81,19 @@ nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_li
   return p;
 }
 
+KeyField nmpc_keys() {
+  using namespace keys;
+  return key("nmpc",
+             mapping({value("horizon_steps"), value("dt_s"), value("integrator_substeps"),
+                      key("weights", mapping({value("q_force"), value("q_torque"), value("q_position"),
+                                              value("q_velocity"), value("q_attitude"), value("q_rate"),
+                                              value("r_force_rate"), value("r_torque_rate")})),
+                      key("bounds", mapping({value("force_max_B_N"), value("force_min_B_N"),
+                                             value("torque_max_B_Nm"), value("force_rate_max_B_N_s"),
+                                             value("torque_rate_max_B_Nm_s")})),
+                      value("terminal_care"), value("sqp_iterations"), value("apply"),
+                      value("qp_max_iterations"), value("actuator_lead_s"), value("qp_tolerance"),
+                      value("qp_warm_start_min")}));
+}
+
 }  // namespace omav::config

@@ -19,4 +19,9 @@ PdGains parse_pd(const YamlNode& root) {
   return g;
 }
 
+KeyField pd_keys() {
+  using namespace keys;
+  return key("pd", mapping({value("kp_pos_1_s2"), value("kd_pos_1_s"), value("kp_att_1_s2"), value("kd_att_1_s")}));
+}
+
 }  // namespace omav::config

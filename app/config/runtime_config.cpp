@@ -60,4 +60,17 @@ runtime::RuntimeParams parse_runtime(const YamlNode& root) {
   return p;
 }
 
+KeyField runtime_keys() {
+  using namespace keys;
+  const KeySchema thread = mapping({value("fifo"), value("priority"), value("cpu"),
+                                    value("prefault_stack_kib"), value("phase_us")});
+  return key("runtime",
+             mapping({value("nmpc_rate_hz"), value("allocation_rate_hz"), value("sim_rate_hz"),
+                      value("status_rate_hz"), value("lock_memory"),
+                      key("threads", mapping({key("nmpc", thread), key("allocation", thread), key("sim", thread)})),
+                      key("failsafe", mapping({value("stale_state_periods"), value("nmpc_bad_cycles"),
+                                               value("actuator_error_cycles"), value("actuator_disarm_cycles"),
+                                               value("hold_timeout_s"), value("recovery_cycles")}))}));
+}
+
 }  // namespace omav::config

@@ -50,4 +50,16 @@ Scenario parse_scenario(const YamlNode& root, const std::string& name) {
   return sc;
 }
 
+KeyField scenario_keys() {
+  using namespace keys;
+  return key("scenarios",
+             named(selected_by("type", {value("type"), value("duration_s")},
+                               {{"harmonic", {value("ramp_s"), value("position_offset_m"),
+                                              value("position_amplitude_m"), value("position_period_s"),
+                                              value("euler_amplitude_rad"), value("euler_period_s")}},
+                                {"step", {value("start_position_m"), value("position_step_time_s"),
+                                          value("position_step_m"), value("attitude_step_time_s"),
+                                          value("attitude_step_euler_rad")}}})));
+}
+
 }  // namespace omav::config

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "app/config/key_schema.hpp"
 #include "app/config/yaml_reader.hpp"
 #include "core/reference/reference.hpp"
 
@@ -18,5 +19,7 @@ struct Scenario {
 /// Names of the scenarios in the file.
 std::vector<std::string> scenario_names(const YamlNode& root);
 Scenario parse_scenario(const YamlNode& root, const std::string& name);
+/// The keys of `scenarios:` (config_keys.hpp), declared next to the parser.
+KeyField scenario_keys();
 
 }  // namespace omav::config

@@ -9,8 +9,10 @@ sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, b
   p.geometry = vehicle.geometry;
   p.physics_rate_hz = s.in_range("physics_rate_hz", 100.0, 100000.0);
   p.state_rate_hz = s.in_range("state_rate_hz", 1.0, p.physics_rate_hz);
-  p.rotor_time_constant_s = s.positive("rotor_time_constant_s");
-  p.servo_time_constant_s = s.positive("servo_time_constant_s");
+  // Motor + ESC and servo first-order lags: 5..100 ms on real propellers and servos; outside
+  // [1 ms, 1 s] it is a unit slip (ms typed as s) or an actuator that cannot fly a vehicle.
+  p.rotor_time_constant_s = s.in_range("rotor_time_constant_s", 1e-3, 1.0);
+  p.servo_time_constant_s = s.in_range("servo_time_constant_s", 1e-3, 1.0);
   p.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 2147483647));
   const YamlNode n = s.child("noise");
   p.noise.position_m = n.non_negative("position_m");
@@ -24,9 +26,10 @@ sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, b
   const Vec3 t = d.vec3("torque_B_Nm");
   const double gust_std = d.non_negative("gust_std_N");
   const double gust_tc = d.positive("gust_time_constant_s");
-  const double mass_scale = d.positive("mass_scale");
-  const double inertia_scale = d.positive("inertia_scale");
-  const double kf_scale = d.positive("thrust_coeff_scale");
+  // Plant / model mismatch: a model off by more than 2x is a different vehicle, not a mismatch.
+  const double mass_scale = d.in_range("mass_scale", 0.5, 2.0);
+  const double inertia_scale = d.in_range("inertia_scale", 0.5, 2.0);
+  const double kf_scale = d.in_range("thrust_coeff_scale", 0.5, 2.0);
   const Vec3 com = d.vec3("com_offset_m");
   p.gust.time_constant_s = gust_tc;
   if (disturbances) {
@@ -39,6 +42,19 @@ sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, b
     p.mismatch.com_offset_B_m = com;
   }
   return p;
+}
+
+KeyField sim_keys() {
+  using namespace keys;
+  return key("sim",
+             mapping({value("physics_rate_hz"), value("state_rate_hz"), value("rotor_time_constant_s"),
+                      value("servo_time_constant_s"), value("seed"),
+                      key("noise", mapping({value("position_m"), value("attitude_deg"), value("velocity_m_s"),
+                                            value("rate_rad_s")})),
+                      key("disturbance", mapping({value("force_W_N"), value("torque_B_Nm"), value("gust_std_N"),
+                                                  value("gust_time_constant_s"), value("mass_scale"),
+                                                  value("inertia_scale"), value("thrust_coeff_scale"),
+                                                  value("com_offset_m")}))}));
 }
 
 }  // namespace omav::config

@@ -1,5 +1,6 @@
 #pragma once
 // `vehicle:` section → the controller's rigid-body model, platform geometry, wrench limits.
+#include "app/config/key_schema.hpp"
 #include "app/config/yaml_reader.hpp"
 #include "core/allocation/platform_geometry.hpp"
 #include "core/control/wrench_limits.hpp"
@@ -16,5 +17,7 @@ struct VehicleConfig {
 /// Parses and validates: positive mass, symmetric positive-definite inertia, a geometry
 /// whose allocation matrix has rank 6, rotor limits with min ≤ max. Throws ConfigError.
 VehicleConfig parse_vehicle(const YamlNode& root);
+/// The keys of `vehicle:` (config_keys.hpp), declared next to the parser.
+KeyField vehicle_keys();
 
 }  // namespace omav::config

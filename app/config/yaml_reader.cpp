@@ -4,6 +4,9 @@
 #include <limits>
 #include <sstream>
 
+#include "app/config/config_keys.hpp"
+#include "app/config/yaml_document.hpp"
+
 namespace omav::config {
 
 namespace {
@@ -15,25 +18,18 @@ std::string describe(const YAML::Node& n) {
 }
 }  // namespace
 
+YamlNode YamlNode::checked(const YAML::Node& doc, const std::string& name) {
+  check_document(doc, name);
+  check_keys(doc, config_keys(), name);
+  return YamlNode(doc, name, "");
+}
+
 YamlNode YamlNode::load_file(const std::string& file) {
-  try {
-    return YamlNode(YAML::LoadFile(file), file, "");
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(file, "(file)", "a readable YAML file");
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << "valid YAML (line " << e.mark.line + 1 << ", column " << e.mark.column + 1
-       << ": " << e.msg << ")";
-    throw ConfigError(file, "(syntax)", os.str());
-  }
+  return checked(parse_config_text(read_config_text(file), file), file);
 }
 
 YamlNode YamlNode::load_string(const std::string& text, const std::string& name) {
-  try {
-    return YamlNode(YAML::Load(text), name, "");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(name, "(syntax)", "valid YAML (" + e.msg + ")");
-  }
+  return checked(parse_config_text(text, name), name);
 }
 
 std::string YamlNode::key_path(const std::string& key) const {
@@ -45,10 +41,12 @@ void YamlNode::fail(const std::string& key, const std::string& expected) const {
 }
 
 bool YamlNode::has(const std::string& key) const {
+  ask(key);
   return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
 }
 
 YAML::Node YamlNode::required(const std::string& key) const {
+  ask(key);
   if (!node_.IsMap()) throw ConfigError(file_, path_.empty() ? "(top level)" : path_, "a mapping");
   YAML::Node n = node_[key];
   if (!n.IsDefined() || n.IsNull()) fail(key, "a value (key is missing)");
@@ -58,7 +56,7 @@ YAML::Node YamlNode::required(const std::string& key) const {
 YamlNode YamlNode::child(const std::string& key) const {
   YAML::Node n = required(key);
   if (!n.IsMap() && !n.IsSequence()) fail(key, "a mapping or a list, got " + describe(n));
-  return YamlNode(n, file_, key_path(key));
+  return YamlNode(n, file_, key_path(key), asked_);
 }
 
 std::size_t YamlNode::size() const {
@@ -69,7 +67,7 @@ std::size_t YamlNode::size() const {
 YamlNode YamlNode::at(std::size_t i) const {
   if (!node_.IsSequence() || i >= node_.size())
     throw ConfigError(file_, path_ + "[" + std::to_string(i) + "]", "a list element");
-  return YamlNode(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+  return YamlNode(node_[i], file_, path_ + "[" + std::to_string(i) + "]", asked_);
 }
 
 double YamlNode::number(const std::string& key) const {
@@ -206,14 +204,24 @@ void YamlNode::set_override(const std::string& assignment) {
   std::vector<YAML::Node> chain{node_};
   std::string walked;
   for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string parent_path = walked;
     walked += (i ? "." : "") + parts[i];
     const YAML::Node& parent = chain.back();
-    if (!parent.IsMap() || !parent[parts[i]].IsDefined())
+    if (!parent.IsMap() || !parent[parts[i]].IsDefined()) {
+      if (known_path_of(config_keys(), key_path(walked)).empty())
+        throw ConfigError::problem(file_, walked, "unknown key in --set" +
+                                                      did_you_mean(config_keys(), key_path(parent_path), parts[i]) +
+                                                      "; expected an existing key");
       throw ConfigError(file_, walked, "an existing key (overrides cannot add keys)");
+    }
     chain.push_back(parent[parts[i]]);
   }
+  check_document(value, file_, key_path(key), "--set " + key);
   YAML::Node parent = chain[chain.size() - 2];
   parent[parts.back()] = value;
+  // The value may hold keys, and a new selector value (geometry type) changes what its
+  // siblings may be: the whole document is checked again.
+  if (path_.empty()) check_keys(node_, config_keys(), file_, key);
 }
 
 double YamlNode::number_or(const std::string& key, double dflt) const {

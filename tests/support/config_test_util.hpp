@@ -40,9 +40,14 @@ inline std::string edit_line(const std::string& text, const std::string& pattern
 
 /// Parses `yaml` (named test.yaml) with `parse` and expects a ConfigError for `key` whose
 /// message is "test.yaml: KEY: expected ..." and contains `expected`.
+/// An empty `expected` is refused: every error test states what the message must say.
 template <class Parse>
 void expect_config_error(Parse parse, const std::string& yaml, const std::string& key,
                          const std::string& expected) {
+  if (expected.empty()) {
+    ADD_FAILURE() << "expect_config_error for " << key << ": give the expected message text";
+    return;
+  }
   try {
     parse(config::YamlNode::load_string(yaml, "test.yaml"));
     ADD_FAILURE() << "no error for " << key;

@@ -1,6 +1,7 @@
 #include "app/config/runtime_config.hpp"
 
 #include <gtest/gtest.h>
+#include <gtest/gtest-spi.h>
 
 #include "tests/support/config_test_util.hpp"
 
@@ -64,8 +65,13 @@ TEST(RuntimeConfig, TheProjectConfigParses) {
   EXPECT_GT(p.allocation_rate_hz, 0.0);
 }
 
+TEST(RuntimeConfig, AnEmptyExpectedTextIsRefused) {
+  EXPECT_NONFATAL_FAILURE(expect_error(replace(kGood, "priority: 79", "priority: 0"), "runtime.threads.nmpc.priority", ""),
+                          "give the expected message text");
+}
+
 TEST(RuntimeConfig, MissingSectionIsAnError) {
-  expect_error("vehicle: {}\n", "runtime", "");
+  expect_error("vehicle: {}\n", "runtime", "a value (key is missing)");
 }
 
 TEST(RuntimeConfig, AllocationRateMustBeAnIntegerMultipleOfTheNmpcRate) {
@@ -81,41 +87,41 @@ TEST(RuntimeConfig, SimRateBelowAllocationRateIsAnError) {
 }
 
 TEST(RuntimeConfig, RateOutOfRangeIsAnError) {
-  expect_error(replace(kGood, "nmpc_rate_hz: 100", "nmpc_rate_hz: 0"), "runtime.nmpc_rate_hz", "");
-  expect_error(replace(kGood, "status_rate_hz: 1", "status_rate_hz: fast"), "runtime.status_rate_hz", "");
+  expect_error(replace(kGood, "nmpc_rate_hz: 100", "nmpc_rate_hz: 0"), "runtime.nmpc_rate_hz", "a number in [1, 1000], got 0");
+  expect_error(replace(kGood, "status_rate_hz: 1", "status_rate_hz: fast"), "runtime.status_rate_hz", "a finite number, got 'fast'");
 }
 
 TEST(RuntimeConfig, LockMemoryMustBeABoolean) {
-  expect_error(replace(kGood, "lock_memory: true", "lock_memory: 3"), "runtime.lock_memory", "");
+  expect_error(replace(kGood, "lock_memory: true", "lock_memory: 3"), "runtime.lock_memory", "true or false, got '3'");
 }
 
 TEST(RuntimeConfig, ThreadAttributesAreValidated) {
-  expect_error(replace(kGood, "priority: 79", "priority: 0"), "runtime.threads.nmpc.priority", "");
-  expect_error(replace(kGood, "priority: 80", "priority: 100"), "runtime.threads.allocation.priority", "");
-  expect_error(replace(kGood, "cpu: 1,", "cpu: -2,"), "runtime.threads.nmpc.cpu", "");
+  expect_error(replace(kGood, "priority: 79", "priority: 0"), "runtime.threads.nmpc.priority", "an integer in [1, 99], got 0");
+  expect_error(replace(kGood, "priority: 80", "priority: 100"), "runtime.threads.allocation.priority", "an integer in [1, 99], got 100");
+  expect_error(replace(kGood, "cpu: 1,", "cpu: -2,"), "runtime.threads.nmpc.cpu", "an integer in [-1, 1023], got -2");
   expect_error(replace(kGood, "prefault_stack_kib: 128", "prefault_stack_kib: -1"),
-               "runtime.threads.allocation.prefault_stack_kib", "");
-  expect_error(replace(kGood, "{fifo: false,", "{fifo: maybe,"), "runtime.threads.sim.fifo", "");
+               "runtime.threads.allocation.prefault_stack_kib", "an integer in [0, 8192], got -1");
+  expect_error(replace(kGood, "{fifo: false,", "{fifo: maybe,"), "runtime.threads.sim.fifo", "true or false, got 'maybe'");
   expect_error(replace(kGood, "    sim:        {fifo: false, priority: 81, cpu: -1, prefault_stack_kib: 0, phase_us: 0}\n", ""),
-               "runtime.threads.sim", "");
+               "runtime.threads.sim", "a value (key is missing)");
   expect_error(replace(kGood, "phase_us: 500", "phase_us: 5000"), "runtime.threads.allocation.phase_us",
                "less than the thread's period");
-  expect_error(replace(kGood, "phase_us: 0}", "phase_us: -1}"), "runtime.threads.sim.phase_us", "");
+  expect_error(replace(kGood, "phase_us: 0}", "phase_us: -1}"), "runtime.threads.sim.phase_us", "an integer in [0, 1000000], got -1");
 }
 
 TEST(RuntimeConfig, FailsafeThresholdsAreValidated) {
   expect_error(replace(kGood, "stale_state_periods: 3", "stale_state_periods: 0"),
-               "runtime.failsafe.stale_state_periods", "");
+               "runtime.failsafe.stale_state_periods", "an integer in [1, 100], got 0");
   expect_error(replace(kGood, "nmpc_bad_cycles: 5", "nmpc_bad_cycles: -1"),
-               "runtime.failsafe.nmpc_bad_cycles", "");
+               "runtime.failsafe.nmpc_bad_cycles", "an integer in [0, 1000], got -1");
   expect_error(replace(kGood, "actuator_error_cycles: 10", "actuator_error_cycles: 0"),
-               "runtime.failsafe.actuator_error_cycles", "");
+               "runtime.failsafe.actuator_error_cycles", "an integer in [1, 100000], got 0");
   expect_error(replace(kGood, "actuator_disarm_cycles: 200", "actuator_disarm_cycles: 5"),
                "runtime.failsafe.actuator_disarm_cycles", "at least actuator_error_cycles");
   expect_error(replace(kGood, "hold_timeout_s: 1.5", "hold_timeout_s: -1"),
-               "runtime.failsafe.hold_timeout_s", "");
+               "runtime.failsafe.hold_timeout_s", "a number in [0, 60], got -1");
   expect_error(replace(kGood, "recovery_cycles: 100", "recovery_cycles: -3"),
-               "runtime.failsafe.recovery_cycles", "");
+               "runtime.failsafe.recovery_cycles", "an integer in [0, 1000000], got -3");
 }
 
 }  // namespace

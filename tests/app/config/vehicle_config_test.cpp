@@ -26,6 +26,7 @@ std::string edit(const std::string& text, const std::string& pattern, const std:
 
 // Expects a ConfigError naming the file, the key and (a fragment of) what was expected.
 void expect_error(const std::string& text, const std::string& key, const std::string& expected) {
+  ASSERT_FALSE(expected.empty()) << "give the expected message text for " << key;
   const YamlNode root = YamlNode::load_string(text, "test.yaml");
   try {
     const VehicleConfig v = parse_vehicle(root);
@@ -175,11 +176,101 @@ TEST(VehicleConfig, ExplicitFixedRotorGeometryIsExpressible) {
   EXPECT_NEAR(v.geometry.units[3].locked_angle_rad, -M_PI / 6, 1e-12);
 }
 
+// ---- plausibility ranges (issue 15 item 4; the ranges and their reasons: docs/config.md) ----
+
+void expect_loads(const std::string& text) {
+  const YamlNode root = YamlNode::load_string(text, "test.yaml");
+  EXPECT_NO_THROW(parse_sim(root, parse_vehicle(root), true));
+}
+
+TEST(VehicleRanges, TenGramsIsNotAnOmavAndTheMessageStatesTheRange) {
+  expect_error(edit(shipped_text(), "^  mass_kg:", "  mass_kg: 0.01"), "vehicle.mass_kg",
+               "a number in [0.1, 100] kg (a flying OMAV's mass), got 0.01");
+  expect_error(edit(shipped_text(), "^  mass_kg:", "  mass_kg: 4500"), "vehicle.mass_kg", "[0.1, 100] kg");
+  expect_loads(edit(shipped_text(), "^  mass_kg:", "  mass_kg: 0.1"));  // the lower bound itself
+}
+
+TEST(VehicleRanges, InertiaMomentsInRangeAndOfARigidBody) {
+  expect_error(edit(shipped_text(), "^  inertia_kg_m2:", "  inertia_kg_m2: [1.0e-6, 1.0e-6, 1.5e-6]"),
+               "vehicle.inertia_kg_m2", "a number in [1e-05, 100] kg m^2 (each principal moment");
+  expect_error(edit(shipped_text(), "^  inertia_kg_m2:", "  inertia_kg_m2: [100, 100, 180]"),
+               "vehicle.inertia_kg_m2", "got 180");
+  // J_zz > J_xx + J_yy is no rigid body (a flat plate has J_zz = J_xx + J_yy exactly).
+  expect_error(edit(shipped_text(), "^  inertia_kg_m2:", "  inertia_kg_m2: [0.10, 0.10, 0.25]"),
+               "vehicle.inertia_kg_m2", "largest <= sum of the other two), got 0.1, 0.1, 0.25");
+  expect_loads(edit(shipped_text(), "^  inertia_kg_m2:", "  inertia_kg_m2: [0.10, 0.10, 0.20]"));
+}
+
+TEST(VehicleRanges, GravityIsEarthsSurfaceGravity) {
+  expect_error(edit(shipped_text(), "^  gravity_m_s2:", "  gravity_m_s2: 1.0"), "vehicle.gravity_m_s2",
+               "a number in [9.75, 9.85] m/s^2 (Earth's surface gravity), got 1");
+  expect_loads(edit(shipped_text(), "^  gravity_m_s2:", "  gravity_m_s2: 9.78"));  // equator
+}
+
+TEST(VehicleRanges, ArmLengthInMillimetresIsRefused) {
+  expect_error(edit(shipped_text(), "^    arm_length_m:", "    arm_length_m: 300"), "vehicle.geometry.arm_length_m",
+               "a number in [0.03, 3] m (rotor distance from the CoM), got 300");
+  expect_error(edit(shipped_text(), "^    first_arm_angle_deg:", "    first_arm_angle_deg: 400"),
+               "vehicle.geometry.first_arm_angle_deg", "a number in [-360, 360], got 400");
+}
+
+TEST(VehicleRanges, RotorConstantsFromPropellerPhysics) {
+  expect_error(edit(shipped_text(), "^    thrust_coeff_N_s2:", "    thrust_coeff_N_s2: 1.0e-10"),
+               "vehicle.rotor.thrust_coeff_N_s2", "a number in [5e-09, 0.02] N s^2");
+  // k_m / k_f = 0.3 m: a 3 m propeller.
+  expect_error(edit(shipped_text(), "^    drag_coeff_Nm_s2:", "    drag_coeff_Nm_s2: 3.0e-6"),
+               "vehicle.rotor.drag_coeff_Nm_s2", "a number in [0, 2e-06] N m s^2 (k_m/k_f = (C_Q/C_T) D <= 0.2 m), got 3e-06");
+  // 100000 rpm typed as rad/s.
+  expect_error(edit(shipped_text(), "^    speed_max_rad_s:", "    speed_max_rad_s: 100000"),
+               "vehicle.rotor.speed_max_rad_s", "a number in [50, 10000] rad/s (a subsonic propeller tip), got 100000");
+  expect_error(edit(shipped_text(), "^  tilt_rate_limit_rad_s:", "  tilt_rate_limit_rad_s: 300"),
+               "vehicle.tilt_rate_limit_rad_s", "a number in [0.1, 50] rad/s (a tilt servo's slew rate), got 300");
+}
+
+TEST(VehicleRanges, WrenchLimitsWithinWhatTheRotorsCanGive) {
+  // 12 rotors × 1e-5 N s² × (1000 rad/s)² = 120 N of thrust in all.
+  expect_error(edit(shipped_text(), "^    force_N:", "    force_N: [40.0, 40.0, 121.0]"),
+               "vehicle.wrench_limits.force_N[2]", "at most the rotors' total thrust n k_f w_max^2 = 120 N, got 121");
+  expect_loads(edit(shipped_text(), "^    force_N:", "    force_N: [40.0, 40.0, 120.0]"));
+  // 12 × (1e-5 × 0.3 m + 1.6e-7) × 1e6 = 37.92 N m.
+  expect_error(edit(shipped_text(), "^    torque_Nm:", "    torque_Nm: [6.0, 38.0, 4.0]"),
+               "vehicle.wrench_limits.torque_Nm[1]", "= 37.92 N m, got 38");
+  expect_loads(edit(shipped_text(), "^    torque_Nm:", "    torque_Nm: [6.0, 37.9, 4.0]"));
+}
+
+TEST(VehicleRanges, ExplicitUnitsNearTheBody) {
+  std::string text = shipped_text();
+  const auto a = text.find("  geometry:");
+  const auto b = text.find("  rotor:");
+  text = text.substr(0, a) +
+         "  geometry:\n    type: explicit\n    units:\n"
+         "      - {position_m: [30, 0, 0], tilt_axis: [1, 0, 0], thrust_dir0: [0, 0, 1], rotors: 1, spin: [1]}\n" +
+         text.substr(b);
+  expect_error(text, "vehicle.geometry.units[0].position_m", "a position within 3 m of the CoM");
+}
+
+TEST(SimRanges, ActuatorTimeConstantsAndMismatchScales) {
+  expect_error(edit(shipped_text(), "^  rotor_time_constant_s:", "  rotor_time_constant_s: 20"),
+               "sim.rotor_time_constant_s", "a number in [0.001, 1], got 20");
+  expect_error(edit(shipped_text(), "^    mass_scale:", "    mass_scale: 10"), "sim.disturbance.mass_scale",
+               "a number in [0.5, 2], got 10");
+}
+
 }  // namespace
 }  // namespace omav::config
 
 namespace omav::config {
 namespace {
+
+void expect_error_in(const YamlNode& root) {
+  try {
+    parse_vehicle(root);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), kShipped + ": vehicle.mass_kg: expected a number in [0.1, 100] kg (a flying "
+                                                "OMAV's mass), got 0.01");
+  }
+}
 
 TEST(ConfigOverride, ReplacesAnExistingValue) {
   YamlNode root = YamlNode::load_file(kShipped);
@@ -206,6 +297,57 @@ TEST(ConfigOverride, OverriddenValueIsStillValidated) {
   YamlNode root = YamlNode::load_file(kShipped);
   root.set_override("vehicle.mass_kg=-3");
   EXPECT_THROW(parse_vehicle(root), ConfigError);
+}
+
+TEST(ConfigOverride, AnUnknownKeyInSetSuggestsTheClosestOne) {
+  YamlNode root = YamlNode::load_file(kShipped);
+  try {
+    root.set_override("vehicle.mass_kgs=5");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), kShipped + ": vehicle.mass_kgs: unknown key in --set (did you mean "
+                                                "vehicle.mass_kg?); expected an existing key");
+  }
+  try {
+    root.set_override("vehicel.mass_kg=5");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "vehicel");
+    EXPECT_NE(std::string(e.what()).find("did you mean vehicle?"), std::string::npos) << e.what();
+  }
+  // A known key the file leaves out cannot be added (as before).
+  try {
+    root.set_override("vehicle.geometry.alternate_spin=true");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected an existing key (overrides cannot add keys)"), std::string::npos);
+  }
+}
+
+TEST(ConfigOverride, TheValueIsCheckedLikeTheFile) {
+  auto error_of = [](const std::string& assignment) {
+    YamlNode root = YamlNode::load_file(kShipped);
+    try {
+      root.set_override(assignment);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error_of("vehicle.rotor={thrust_coeff_N_s2: 1e-5, drag_coeff_Nm_s2: 1.6e-7, speed_min_rad_s: 0,"
+                     " speed_max_rad_s: 1000, speed_max: 900}"),
+            kShipped + ": vehicle.rotor.speed_max: unknown key in --set vehicle.rotor (did you mean "
+                       "vehicle.rotor.speed_max_rad_s?)");
+  EXPECT_EQ(error_of("vehicle.wrench_limits={force_N: [1, 1, 90], force_N: [2, 2, 90], torque_Nm: [1, 1, 1]}"),
+            kShipped + ": vehicle.wrench_limits.force_N: duplicate key (twice in --set vehicle.wrench_limits; give "
+                       "each key once)");
+  // A new geometry type makes the radial keys unknown: they are named with their line.
+  const std::string e = error_of("vehicle.geometry.type=explicit");
+  EXPECT_NE(e.find(": vehicle.geometry.arms: unknown key for type: explicit at line "), std::string::npos) << e;
+  // The value's range is the parser's check, as for the file.
+  YamlNode root = YamlNode::load_file(kShipped);
+  root.set_override("vehicle.mass_kg=0.01");
+  expect_error_in(root);
 }
 
 }  // namespace
