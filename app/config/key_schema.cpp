@@ -213,7 +213,14 @@ struct Walk {
         return;
       case KeySchema::Kind::kNamed:
         if (!n.IsMap()) return;
-        for (const auto& kv : n) node(kv.second, *s.element, path + "." + name_of(kv.first, path));
+        for (const auto& kv : n) {
+          const std::string full = path + "." + name_of(kv.first, path);
+          // Every entry is parsed only when chosen (--scenario): its shape is checked now.
+          if (s.element->kind == KeySchema::Kind::kMap && !kv.second.IsMap())
+            throw ConfigError(file, full, "a mapping of keys" + where(full, kv.first) + " (every entry of " + path +
+                                              " is one)");
+          node(kv.second, *s.element, full);
+        }
         return;
       case KeySchema::Kind::kMap:
         if (n.IsMap()) map(n, s, path);
@@ -223,8 +230,8 @@ struct Walk {
 
   std::string name_of(const YAML::Node& k, const std::string& parent) const {
     if (!k.IsScalar())
-      throw ConfigError::problem(file, parent.empty() ? "(top level)" : parent,
-                                 "a key that is not a plain name" + where(parent, k));
+      throw ConfigError(file, parent.empty() ? "(top level)" : parent,
+                        "plain key names, got a list or mapping as a key" + where(parent, k));
     return k.Scalar();
   }
 

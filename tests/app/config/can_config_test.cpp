@@ -85,7 +85,8 @@ TEST(CanConfig, ProjectConfigParses) {
 }
 
 TEST(CanConfig, EveryErrorNamesItsKey) {
-  expect_error("x: 1", "can", "key is missing");
+  expect_error("vehicle: {}\n", "can", "key is missing");
+  EXPECT_THROW(YamlNode::load_string("x: 1", "test.yaml"), ConfigError);  // an unknown section
   expect_error(replace(kGood, "iface: can1", "iface: averyveryverylongname"), "can.iface", "1..15");
   expect_error(replace(kGood, "node_id: 42", "node_id: 0"), "can.node_id", "[1, 127]");
   expect_error(replace(kGood, "node_id: 42", "node_id: 128"), "can.node_id", "[1, 127]");

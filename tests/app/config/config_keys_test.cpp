@@ -118,6 +118,12 @@ TEST(ConfigKeys, KeysInsideListsAndFlowMappingsAreChecked) {
   EXPECT_EQ(f.key, "runtime.threads.allocation.prio");
 }
 
+TEST(ConfigKeys, EveryScenarioIsAMappingEvenWhenNotChosen) {
+  const Caught c = load_error("scenarios:\n  hover:\n    type: step\n  spin: 3\n");
+  EXPECT_EQ(c.key, "scenarios.spin");
+  EXPECT_EQ(c.what, "test.yaml: scenarios.spin: expected a mapping of keys at line 4 (every entry of scenarios is one)");
+}
+
 TEST(ConfigKeys, AProgramReadingOneSectionRefusesAnUnknownKeyAnywhereButNotAKnownOne) {
   // A CAN-only tool (can_hil, omav_can) gets the whole file: runtime/vehicle are known keys it
   // does not read (fine); a key that no parser knows, even in a section it does not read, fails.

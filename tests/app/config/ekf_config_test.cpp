@@ -75,12 +75,21 @@ TEST(EkfConfig, ShippedConfigParsesAndMatchesTheSimulatedSensorNoise) {
 
 TEST(EkfConfig, MissingSectionOrSubsection) {
   expect_error("vehicle: {}\n", "ekf", "key is missing");
-  expect_error(replace(kGood, "  process_noise:\n", "  process_noise_typo:\n"),
+  expect_error(replace(kGood, "  process_noise:\n    accel_m_s2_rt_s: 0.07\n    ang_accel_rad_s2_rt_s: 0.0\n", ""),
                "ekf.process_noise", "key is missing");
-  expect_error(replace(kGood, "  measurement_noise:\n", "  meas:\n"), "ekf.measurement_noise",
-               "key is missing");
-  expect_error(replace(kGood, "  initial_std:\n", "  init:\n"), "ekf.initial_std",
-               "key is missing");
+  expect_error(replace(kGood, "  measurement_noise:\n    position_m: 0.003\n    attitude_deg: 0.5\n"
+                              "    velocity_m_s: 0.025\n    rate_rad_s: 0.015\n", ""),
+               "ekf.measurement_noise", "key is missing");
+  expect_error(replace(kGood, "  initial_std:\n    position_m: 0.02\n    velocity_m_s: 0.06\n    attitude_deg: 2.0\n"
+                              "    rate_rad_s: 0.03\n    force_N: 4.0\n    torque_Nm: 0.6\n", ""),
+               "ekf.initial_std", "key is missing");
+  // A misspelt subsection is no longer "missing": it is refused at load as an unknown key.
+  try {
+    YamlNode::load_string(replace(kGood, "  process_noise:\n", "  process_noise_typo:\n"), "test.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "test.yaml: ekf.process_noise_typo: unknown key at line 8 (did you mean ekf.process_noise?)");
+  }
 }
 
 TEST(EkfConfig, ResponseKnobMustBeAPlausibleTimeConstant) {

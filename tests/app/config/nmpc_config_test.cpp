@@ -77,8 +77,9 @@ TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
                "a finite number");
   expect_error(edit(t, "^    r_force_rate:", "    r_force_rate: [0.0, 1.0, 1.0]"),
                "nmpc.weights.r_force_rate", "3 numbers > 0");
-  expect_error(edit(t, "^    r_torque_rate:", "    r_torque_rate_typo: [1, 1, 1]"),
-               "nmpc.weights.r_torque_rate", "key is missing");
+  expect_error(edit(t, "^    r_torque_rate:", ""), "nmpc.weights.r_torque_rate", "key is missing");
+  EXPECT_THROW(YamlNode::load_string(edit(t, "^    r_torque_rate:", "    r_torque_rate_typo: [1, 1, 1]"), "t.yaml"),
+               ConfigError);  // misspelt: an unknown key at load (config_keys_test)
   expect_error(edit(t, "^    force_rate_max_B_N_s:", "    force_rate_max_B_N_s: [1, 0, 1]"),
                "nmpc.bounds.force_rate_max_B_N_s", "3 numbers > 0");
   expect_error(edit(t, "^    torque_rate_max_B_Nm_s:", "    torque_rate_max_B_Nm_s: 5"),
@@ -102,7 +103,8 @@ TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
   expect_error(edit(t, "^  qp_max_iterations:", "  qp_max_iterations: 0"),
                "nmpc.qp_max_iterations", "an integer in [1, 200]");
   expect_error(edit(t, "^  qp_tolerance:", "  qp_tolerance: 1.0"), "nmpc.qp_tolerance", "a number in [1e-12, 0.01]");
-  expect_error(edit(t, "^nmpc:", "nmpc_typo:"), "nmpc", "key is missing");
+  ASSERT_FALSE(std::regex_search(t.substr(t.find("\nnmpc:") + 6), std::regex("\n[a-z]")));  // no section after nmpc:
+  expect_error(t.substr(0, t.find("\nnmpc:") + 1), "nmpc", "key is missing");  // nmpc: is the last section
 }
 
 }  // namespace
