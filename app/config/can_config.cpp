@@ -124,7 +124,11 @@ KeyField can_keys() {
                       key("telemetry", mapping({value("required"), value("esc_timeout_s"),
                                                 value("servo_timeout_s"), value("esc_error_limit"),
                                                 value("tilt_error_limit_rad"), value("tilt_error_time_s"),
-                                                value("health_fault_fails_write")}))}));
+                                                value("health_fault_fails_write")})),
+                      key("state_input", mapping({value("source"), value("max_position_m"),
+                                                  value("max_velocity_m_s"), value("max_rate_rad_s"),
+                                                  value("max_quat_norm_error"), value("stamp_future_tolerance_s"),
+                                                  value("stamp_max_age_s")}))}));
 }
 
 }  // namespace omav::config

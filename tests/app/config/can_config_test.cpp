@@ -147,7 +147,16 @@ TEST(CanConfig, EveryErrorNamesItsKey) {
   expect_error(replace(kGood, "tilt_error_limit_rad: 0.15", "tilt_error_limit_rad: 0"), "can.telemetry.tilt_error_limit_rad", "positive");
   expect_error(replace(kGood, "tilt_error_time_s: 0.4", "tilt_error_time_s: -0.1"), "can.telemetry.tilt_error_time_s", "non-negative");
   expect_error(replace(kGood, "health_fault_fails_write: false", "health_fault_fails_write: 3"), "can.telemetry.health_fault_fails_write", "true or false");
-  expect_error(replace(kGood, "  state_input:", "  state_inputs:"), "can.state_input", "key is missing");
+  // The section left out (cut from the text: a renamed one is an unknown key, see ConfigKeys).
+  expect_error(replace(kGood, R"(  state_input:
+    source: 127.0.0.1:47801
+    max_position_m: 200.0
+    max_velocity_m_s: 20.0
+    max_rate_rad_s: 10.0
+    max_quat_norm_error: 0.01
+    stamp_future_tolerance_s: 0.001
+    stamp_max_age_s: 0.05
+)", ""), "can.state_input", "key is missing");
   expect_error(replace(kGood, "source: 127.0.0.1:47801", "source: localhost"), "can.state_input.source", "expected any, A.B.C.D or A.B.C.D:PORT");
   expect_error(replace(kGood, "source: 127.0.0.1:47801", "source: 127.0.0.1:0"), "can.state_input.source", "port not in 1..65535");
   expect_error(replace(kGood, "max_position_m: 200.0", "max_position_m: 1e308"), "can.state_input.max_position_m", "[1, 1e+06]");
