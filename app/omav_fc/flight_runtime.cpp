@@ -154,7 +154,7 @@ void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
   est_.write(step_.estimate());
   alloc_status_.write(out.status);
 
-  if (log_ && out.log_valid) {  // fixed capacity: push() never allocates
+  if (log_ && out.log_valid) {  // lock-free ring: push() never allocates or waits (full: counted)
     if (s_.sim) {
       s_.sim->read_truth_rt(truth_);  // the newest truth (kept if none arrived since)
       flight::apply_truth(out.log, truth_);

@@ -31,7 +31,7 @@
 #include "app/runtime/rt_setup.hpp"
 #include "app/runtime/runtime_params.hpp"
 #include "app/runtime/triple_buffer.hpp"
-#include "app/telemetry/run_log.hpp"
+#include "app/telemetry/log_ring.hpp"
 #include "hal/time_base.hpp"
 
 namespace omav::fc {
@@ -44,7 +44,7 @@ struct FlightSetup {
   SimWorld* sim{nullptr};                     // --hal sim
   faults::SampleFaults* sample_faults{nullptr};  // may be null
   faults::FaultyOutput* faulty_output{nullptr};  // may be null (told the take-off time)
-  telemetry::RunLog* log{nullptr};            // capacity reserved by the caller
+  telemetry::LogRing* log{nullptr};           // fixed size, drained by the caller's writer
   const runtime::RtClock* clock{nullptr};     // null: CLOCK_MONOTONIC
 };
 
@@ -90,7 +90,7 @@ class FlightRuntime {
 
   FlightSetup s_;
   const runtime::RtClock& clock_;
-  telemetry::RunLog* log_;
+  telemetry::LogRing* log_;
   flight::FlightStep step_;
   runtime::TripleBuffer<flight::StateEstimate> est_;
   runtime::TripleBuffer<flight::TrajectoryMsg> traj_;

@@ -7,12 +7,19 @@
 // the same step omav_sim runs; this binary adds threads, clocks and I/O.
 // Writes DIR/log.csv and DIR/metrics.json (same columns as omav_sim), DIR/health.csv (one row
 // per status period) and DIR/runtime.json (per-thread timing, heap/lock monitor, failsafe).
+// Memory is fixed for any --duration: log.csv and health.csv are streamed during the flight
+// (log.csv by a non-real-time writer thread draining a 2 s ring, app/telemetry/log_writer.hpp),
+// metrics.json is computed after the flight from a scratch file of the error series.
 // SIGINT/SIGTERM: orderly disarm (zero rotor commands), outputs written, exit 0.
 #include <CLI/CLI.hpp>
 
+#include <sched.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -36,6 +43,7 @@
 #include "app/omav_fc/flight_runtime.hpp"
 #include "app/omav_fc/report.hpp"
 #include "app/runtime/signals.hpp"
+#include "app/telemetry/log_writer.hpp"
 #include "app/telemetry/tracking_metrics.hpp"
 #include "core/control/pd_controller.hpp"
 #include "core/reference/state_on_reference.hpp"
@@ -74,16 +82,48 @@ struct Flight {
   fc::CanBridge can;                      // --hal can only (outlives the runtime's threads)
   std::unique_ptr<faults::FaultyOutput> output;
   std::unique_ptr<faults::SampleFaults> sample_faults;
-  std::unique_ptr<telemetry::RunLog> log;
+  std::unique_ptr<telemetry::LogRing> log;        // allocation thread → writer
+  std::unique_ptr<telemetry::LogWriter> writer;   // non-RT: streams log.csv, gathers the metrics
   std::unique_ptr<fc::FlightRuntime> rt;
   runtime::ProcessRtReport process;
   bool sim() const { return world != nullptr; }
 };
 
+// health.csv, streamed by the telemetry (main) thread: one row per status period, flushed
+// as written; the first failure is reported and the rest of the rows skipped (counted).
+struct HealthCsv {
+  std::FILE* f{nullptr};
+  std::string path, error;
+  std::uint64_t rows{0}, rows_not_written{0};
+  void open(const std::string& p) {
+    path = p;
+    f = std::fopen(p.c_str(), "w");
+    if (f == nullptr) error = std::strerror(errno);
+    else write(fc::health_csv_header());
+    rows = 0;
+  }
+  void write(const std::string& row) {
+    if (f == nullptr || !error.empty()) {
+      ++rows_not_written;
+      return;
+    }
+    if (std::fprintf(f, "%s\n", row.c_str()) < 0 || std::fflush(f) != 0) {
+      error = std::strerror(errno);
+      ++rows_not_written;
+      return;
+    }
+    ++rows;
+  }
+  bool close() {  // true if every row was written
+    if (f != nullptr && std::fclose(f) != 0 && error.empty()) error = std::strerror(errno);
+    f = nullptr;
+    return error.empty();
+  }
+};
+
 struct RunResult {
   bool armed{false};
   double t_arm{0.0};
-  std::vector<std::string> health_rows;
 };
 
 // --self-test-monitors: proves the heap and lock hooks see a monitored thread's allocations
@@ -170,8 +210,9 @@ int configure(const Options& o, Flight& f) {
   setup.parts.output = f.output.get();
   setup.sample_faults = f.sample_faults.get();
   setup.faulty_output = f.output.get();
-  f.log = std::make_unique<telemetry::RunLog>(
-      static_cast<std::size_t>((f.duration_s + 5.0) * f.rtp.allocation_rate_hz) + 100);
+  // Fixed size whatever the duration (telemetry::kLogRingSeconds of samples).
+  f.log = std::make_unique<telemetry::LogRing>(telemetry::log_ring_rows(f.rtp.allocation_rate_hz));
+  f.writer = std::make_unique<telemetry::LogWriter>(*f.log, f.vehicle.geometry.n_units, f.vehicle.geometry.n_rotors());
   setup.log = f.log.get();
   f.rt = std::make_unique<fc::FlightRuntime>(setup);
   if (!f.sim()) f.can.bind(f.rt->time_base());
@@ -179,8 +220,20 @@ int configure(const Options& o, Flight& f) {
 }
 
 // ---- activate: threads up, RT attributes applied, loops running disarmed --------------------
-void activate(const Options& o, Flight& f) {
+void activate(const Options& o, Flight& f, HealthCsv& health) {
   if (!runtime::install_shutdown_handlers()) std::cerr << "omav_fc: warning: no signal handlers\n";
+  // The outputs are streamed during the flight: the directory first (a failure is reported
+  // here and again with each file; the vehicle flies regardless).
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec) std::cerr << "omav_fc: cannot create " << o.out_dir << ": " << ec.message() << "\n";
+  // Started before the RT threads, from this SCHED_OTHER unpinned thread; it sets
+  // SCHED_OTHER itself and is never attached to the heap/lock monitor.
+  f.writer->start(o.out_dir + "/log.csv", o.out_dir + "/.metrics_series.tmp");
+  if (!f.writer->stats().error.empty()) std::cerr << "omav_fc: " << f.writer->stats().error << " (flying without a log)\n";
+  health.open(o.out_dir + "/health.csv");
+  if (!health.error.empty())
+    std::cerr << "omav_fc: cannot write " << health.path << ": " << health.error << "\n";
   f.process = runtime::setup_process(f.rtp.lock_memory);
   if (!f.process.warning.empty()) std::cerr << "omav_fc: " << f.process.warning << "\n";
   f.rt->start(0.2);
@@ -199,10 +252,9 @@ void activate(const Options& o, Flight& f) {
 }
 
 // ---- run: arm, then this thread is the non-real-time telemetry thread -----------------------
-RunResult run(Flight& f) {
+RunResult run(Flight& f, HealthCsv& health) {
   RunResult r;
   fc::FlightRuntime& rt = *f.rt;
-  r.health_rows.reserve(static_cast<std::size_t>(f.duration_s * f.rtp.status_rate_hz) + 100);
   r.armed = rt.arm(2.0);
   if (!r.armed) std::cerr << "omav_fc: arming refused (no valid state?)\n";
   r.t_arm = rt.now_s();
@@ -223,7 +275,7 @@ RunResult run(Flight& f) {
     }
     if (t >= next_status) {
       std::printf("%s\n", fc::status_line(rt, st, t).c_str());
-      r.health_rows.push_back(fc::health_csv_row(rt, st, t));
+      health.write(fc::health_csv_row(rt, st, t));
       if (!f.sim()) std::printf("%s\n", f.can.status_line(runtime::monotonic_ns()).c_str());
       std::fflush(stdout);
       next_status += status_period;
@@ -258,9 +310,11 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 // ---- report: disarm, join, write every output (each write checked) -------------------------
-int report(const Options& o, Flight& f, const RunResult& r) {
+int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
   fc::FlightRuntime& rt = *f.rt;
   rt.stop(0.1);
+  f.writer->stop();  // after the producer: every pushed row is drained
+  const telemetry::LogWriterStats& ls = f.writer->stats();
   const double t_end = rt.now_s();
   const flight::FlightStatus& st = rt.status();
   std::printf("%s\n", fc::status_line(rt, st, t_end).c_str());
@@ -274,25 +328,42 @@ int report(const Options& o, Flight& f, const RunResult& r) {
   summary["memory_locked"] = f.process.memory_locked;
   summary["hal"] = o.hal;
   if (!f.sim()) summary["can"] = f.can.summary(runtime::monotonic_ns());
+  summary["log"] = {{"ring_rows", f.log->capacity()},
+                    {"ring_high_water", f.log->high_water()},
+                    {"rows_pushed", f.log->pushed()},
+                    {"rows_written", ls.rows_written},
+                    {"rows_not_written", ls.rows_not_written},
+                    {"write_errors", ls.write_errors},
+                    {"metrics_errors", ls.metrics_errors},
+                    {"error", ls.error},
+                    {"writer_policy", f.writer->policy() == SCHED_OTHER ? "SCHED_OTHER" : "other"},
+                    {"health_rows_not_written", health.rows_not_written}};
 
-  bool ok = true;
-  std::error_code ec;
-  std::filesystem::create_directories(o.out_dir, ec);
-  if (ec) std::cerr << "omav_fc: cannot create " << o.out_dir << ": " << ec.message() << "\n";
+  bool ok = true;  // (the directory was created by activate())
   ok &= write_output(o.out_dir + "/runtime.json", [&](const std::string& p) { write_text(p, summary.dump(2) + "\n"); });
-  ok &= write_output(o.out_dir + "/health.csv", [&](const std::string& p) {
-    std::string text = fc::health_csv_header() + "\n";
-    for (const auto& row : r.health_rows) text += row + "\n";
-    write_text(p, text);
-  });
-  ok &= write_output(o.out_dir + "/log.csv", [&](const std::string& p) {
-    f.log->write_csv(p, f.vehicle.geometry.n_units, f.vehicle.geometry.n_rotors());
-  });
+  if (!health.close()) {
+    std::cerr << "omav_fc: cannot write " << health.path << ": " << health.error << " ("
+              << health.rows_not_written << " rows not written)\n";
+    ok = false;
+  }
+  if (ls.write_errors > 0 || ls.rows_not_written > 0) {
+    std::cerr << "omav_fc: cannot write " << o.out_dir << "/log.csv: " << ls.error << " (" << ls.rows_not_written
+              << " rows not written, " << ls.write_errors << " I/O errors)\n";
+    ok = false;
+  }
+  if (f.log->dropped() > 0) std::cerr << "omav_fc: log.csv misses " << f.log->dropped() << " rows (ring full)\n";
   telemetry::RunMetrics met;
   met.scenario = f.scenario.name;
   met.controller = f.controller_name;
   met.disturbance = o.disturbance;
-  telemetry::compute_tracking(*f.log, f.vehicle.geometry.n_units, met);
+  bool metrics_ok = true;
+  try {  // after disarm, not real-time: reads the error series back (tracking_accumulator.hpp)
+    f.writer->metrics().finish(met);
+  } catch (const std::exception& e) {
+    std::cerr << "omav_fc: cannot compute " << o.out_dir << "/metrics.json: " << e.what() << "\n";
+    metrics_ok = false;
+    ok = false;
+  }
   met.tilt_rate_limit_rad_s = f.vehicle.geometry.tilt_rate_limit_rad_s;
   runtime::LoopHealthSnapshot ns;
   runtime::snapshot(rt.nmpc.health, ns);
@@ -301,7 +372,8 @@ int report(const Options& o, Flight& f, const RunResult& r) {
   met.compute_ms.max = ns.compute.max_us() * 1e-3;
   met.deadline_misses = rt.nmpc.health.overruns.load() + rt.alloc.health.overruns.load();
   met.state_samples_rejected = st.alloc.samples_withheld;
-  ok &= write_output(o.out_dir + "/metrics.json", [&](const std::string& p) { telemetry::write_metrics_json(met, p); });
+  if (metrics_ok)
+    ok &= write_output(o.out_dir + "/metrics.json", [&](const std::string& p) { telemetry::write_metrics_json(met, p); });
   std::printf("%s", telemetry::format_table(met).c_str());
   if (!ok) {
     std::fprintf(stderr, "omav_fc: some outputs in %s were not written (see above)\n", o.out_dir.c_str());
@@ -350,9 +422,10 @@ int main(int argc, char** argv) {
   try {
     Flight f;
     if (const int rc = configure(o, f); rc != 0) return rc;
-    activate(o, f);
-    const RunResult r = run(f);
-    return report(o, f, r);
+    HealthCsv health;
+    activate(o, f, health);
+    const RunResult r = run(f, health);
+    return report(o, f, r, health);
   } catch (const config::ConfigError& e) {
     std::cerr << "omav_fc: " << e.what() << "\n";
     return 2;

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -169,6 +170,17 @@ LogErrors log_errors(const fs::path& csv, Skip skip) {
   return e;
 }
 
+// Issue 15 item 7: every real-time thread made no heap allocation and took no lock after
+// arming (what the figure-eight flight checks, asserted for each failsafe flight too).
+void expect_rt_threads_heap_and_lock_free(const json& rt) {
+  ASSERT_TRUE(rt["monitor"]["hooks_installed"].get<bool>());
+  for (const char* name : {"alloc", "nmpc", "sim"}) {
+    const json& th = rt["threads"][name];
+    EXPECT_EQ(th["heap_allocations_after_arm"].get<std::uint64_t>(), 0u) << name;
+    EXPECT_EQ(th["lock_acquisitions_after_arm"].get<std::uint64_t>(), 0u) << name;
+  }
+}
+
 // Positive control: the hooks in the binary do see an allocation and a lock in a monitored
 // thread, so the zeros below are measurements, not a disconnected counter.
 TEST(OmavFc, MonitorsCountAllocationsAndLocksOfAMonitoredThread) {
@@ -316,7 +328,7 @@ TEST(OmavFc, NmpcFailureHandsControlToPdInTheAllocationThread) {
   const json m = load(d / "metrics.json");
   EXPECT_LT(m["position_max_abs_m"]["x"].get<double>(), 0.2);
   EXPECT_LT(m["position_max_abs_m"]["z"].get<double>(), 0.2);
-  EXPECT_EQ(rt["threads"]["alloc"]["heap_allocations_after_arm"].get<int>(), 0);
+  expect_rt_threads_heap_and_lock_free(rt);
 }
 
 // The state input stops at t = 2 s: stale after 3 NMPC periods → failsafe holding the hover
@@ -336,6 +348,7 @@ TEST(OmavFc, StaleStateEntersFailsafeThenDisarmsAfterTheHoldTimeout) {
   EXPECT_GE(rt["flight_s"].get<double>(), 2.9);
   EXPECT_LE(rt["flight_s"].get<double>(), 3.6);
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
+  expect_rt_threads_heap_and_lock_free(rt);
 }
 
 // NaN in the state: failsafe (state invalid); no NaN ever reaches the HAL.
@@ -352,6 +365,7 @@ TEST(OmavFc, NanStateEntersFailsafeAndNoNanReachesTheHal) {
   EXPECT_EQ(rt["control_task"]["invalid_state"].get<int>(), 0);
   EXPECT_GT(rt["control_task"]["stale_state"].get<int>(), 0);
   EXPECT_EQ(rt["failsafe"]["final_mode"].get<std::string>(), "disarmed");  // after the hold timeout
+  expect_rt_threads_heap_and_lock_free(rt);
 }
 
 // Largest |value| of the named log.csv columns over flight times [t0, t1].
@@ -410,6 +424,7 @@ TEST(OmavFc, OutlierSamplesAreWithheldByTheEkfGateAndNeverReachTheNmpc) {
   EXPECT_EQ(j.rt["failsafe"]["pd_ticks"].get<int>(), 0);
   EXPECT_EQ(j.rt["failsafe"]["hover_hold_ticks"].get<int>(), 0);
   EXPECT_LT(j.max_fdot, 80.0);
+  expect_rt_threads_heap_and_lock_free(j.rt);
 }
 
 TEST(OmavFc, WithoutObserverTheOutlierReachesTheNmpc) {
@@ -417,6 +432,7 @@ TEST(OmavFc, WithoutObserverTheOutlierReachesTheNmpc) {
   EXPECT_EQ(j.rt["state_input"]["withheld"].get<int>(), 0);
   EXPECT_GT(j.max_fdot, 120.0);
   EXPECT_LE(j.max_fdot, 200.0 + 1e-6);  // never beyond the bound
+  expect_rt_threads_heap_and_lock_free(j.rt);
 }
 
 // A frozen CPU (the sim and allocation threads held 100 ms at t = 3 s, as the dev VM's
@@ -443,6 +459,7 @@ TEST(OmavFc, AfterAFrozenCpuTheEkfResyncsAndTheNmpcTakesBackOver) {
   EXPECT_GT(last_nmpc_flight_s, 4.9);
   const json m = load(d / "metrics.json");
   for (const char* ax : {"x", "y", "z"}) EXPECT_LT(m["position_max_abs_m"][ax].get<double>(), 0.1) << ax;
+  expect_rt_threads_heap_and_lock_free(rt);
 }
 
 // The actuator output fails from t = 2 s: failsafe after 10 errors, disarm after 200.
@@ -455,6 +472,108 @@ TEST(OmavFc, ActuatorErrorsEnterFailsafeAndThenDisarm) {
   EXPECT_EQ(rt["failsafe"]["final_mode"].get<std::string>(), "disarmed");
   EXPECT_GE(rt["failsafe"]["output_errors"].get<int>(), 200);
   EXPECT_LT(rt["flight_s"].get<double>(), 4.5);
+  expect_rt_threads_heap_and_lock_free(rt);
+}
+
+// Issue 15 item 3: the flight's memory does not depend on --duration. omav_fc is started
+// with --duration 10 and 20000 (each with a fresh --out), /proc/PID/status read after 3 s
+// (armed and tracking), then SIGTERM. With memory locking (the default: mlockall) VmLck,
+// VmRSS and VmHWM must agree within 2 MB; with --no-rt (nothing locked, pages touched only
+// when used) VmRSS, VmHWM and VmData (what is mapped, including reservations) must agree.
+// Before the streaming log (a run log reserved for (duration + 5) s at 200 Hz): locked,
+// VmLck 35 MB at 10 s vs 3.13 GB at 20000 s; --no-rt, VmData 28 MB vs 3.15 GB.
+std::map<std::string, long> proc_status_kb(pid_t pid) {
+  std::map<std::string, long> m;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto c = line.find(':');
+    if (c == std::string::npos || line.find(" kB") == std::string::npos) continue;
+    m[line.substr(0, c)] = std::atol(line.c_str() + c + 1);
+  }
+  return m;
+}
+std::map<std::string, long> memory_after_3s(double duration_s, bool no_rt, const fs::path& dir) {
+  std::vector<std::string> a{kFc, "--hal", "sim", "--config", kConfig, "--duration", std::to_string(duration_s),
+                             "--out", dir.string()};
+  if (no_rt) a.push_back("--no-rt");
+  const fs::path out = dir / "stdout.txt";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    FILE* f = std::fopen(out.c_str(), "w");
+    if (!f) _exit(120);
+    dup2(fileno(f), 1);
+    dup2(fileno(f), 2);
+    std::vector<char*> args;
+    for (const auto& s : a) args.push_back(const_cast<char*>(s.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(122);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  auto m = proc_status_kb(pid);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  m["exit"] = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return m;
+}
+
+TEST(OmavFc, MemoryAfterArmingDoesNotDependOnTheDuration) {
+  constexpr long kTolKb = 2048;
+  for (const bool no_rt : {false, true}) {
+    const auto a = memory_after_3s(10, no_rt, fresh_dir(no_rt ? "mem10_nort" : "mem10"));
+    const auto b = memory_after_3s(20000, no_rt, fresh_dir(no_rt ? "mem20000_nort" : "mem20000"));
+    std::printf("%s: --duration 10: VmRSS %ld kB VmHWM %ld kB VmLck %ld kB VmData %ld kB; --duration 20000: "
+                "VmRSS %ld kB VmHWM %ld kB VmLck %ld kB VmData %ld kB\n", no_rt ? "--no-rt" : "locked",
+                a.at("VmRSS"), a.at("VmHWM"), a.at("VmLck"), a.at("VmData"), b.at("VmRSS"), b.at("VmHWM"),
+                b.at("VmLck"), b.at("VmData"));
+    EXPECT_EQ(a.at("exit"), 0);
+    EXPECT_EQ(b.at("exit"), 0);
+    std::vector<const char*> keys{"VmRSS", "VmHWM", "VmLck"};
+    if (no_rt) keys.back() = "VmData";
+    for (const char* k : keys) EXPECT_LE(std::abs(a.at(k) - b.at(k)), kTolKb) << k << (no_rt ? " (--no-rt)" : "");
+    if (!no_rt) EXPECT_GT(a.at("VmLck"), 0) << "memory locked (mlockall), so VmLck measures something";
+  }
+}
+
+// A normal 5 s flight: the writer streamed every row the allocation thread pushed (none
+// dropped, none lost), one row per allocation tick on the 5 ms grid (a gap only where the
+// loop missed periods), and the writer is not a monitored real-time thread.
+TEST(OmavFc, ANormalFlightStreamsOneLogRowPerAllocationTickAndDropsNothing) {
+  const fs::path d = fresh_dir("stream");
+  const ProcResult r = fly(d, 5.0);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json rt = load(d / "runtime.json");
+  const json& lg = rt["log"];
+  EXPECT_EQ(rt["log_dropped"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(lg["rows_not_written"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(lg["write_errors"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(lg["metrics_errors"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(lg["ring_rows"].get<std::uint64_t>(), 400u);  // 2 s at 200 Hz
+  EXPECT_LT(lg["ring_high_water"].get<std::uint64_t>(), 400u);
+  EXPECT_EQ(lg["writer_policy"].get<std::string>(), "SCHED_OTHER");
+  EXPECT_EQ(rt["threads"].size(), 3u) << "only alloc, nmpc, sim are monitored";
+  const LogCsv l = read_log(d / "log.csv");
+  const std::uint64_t rows = l.rows.size();
+  EXPECT_EQ(rows, lg["rows_pushed"].get<std::uint64_t>());
+  EXPECT_EQ(rows, lg["rows_written"].get<std::uint64_t>());
+  ASSERT_GT(rows, 100u);
+  const std::size_t it = l.col("t_s");
+  std::uint64_t skipped = 0;
+  for (std::size_t i = 1; i < rows; ++i) {
+    const double dt = l.rows[i][it] - l.rows[i - 1][it];
+    const double ticks = std::round(dt / 0.005);
+    EXPECT_GE(ticks, 1.0) << "row " << i;
+    EXPECT_NEAR(dt, 0.005 * ticks, 1e-4) << "row " << i;
+    skipped += static_cast<std::uint64_t>(ticks) - 1;
+  }
+  EXPECT_LE(skipped, rt["threads"]["alloc"]["missed_periods"].get<std::uint64_t>());
+  // Gaps are missed ticks (host freezes of ~100 ms on the dev VM), not lost rows; the last
+  // rows (pushed just before the disarm) reached the file too.
+  EXPECT_GT(l.rows.back()[it], 5.0 - 0.1);
+  const json m = load(d / "metrics.json");
+  EXPECT_EQ(m["samples"].get<std::uint64_t>(), rows);
 }
 
 // Without privileges (uid nobody, RLIMIT_RTPRIO 0) SCHED_FIFO is refused: a clear warning,
