@@ -1,7 +1,9 @@
 #pragma once
 // Fixed-capacity run log: one sample every allocation tick (5 ms). Capacity is reserved at
 // start-up; push() is noexcept and allocation-free and says false when full (counted).
-// Writing the CSV happens after the run, off the real-time path.
+// Writing the CSV happens after the run, off the real-time path. omav_sim's log (lock-step,
+// not real-time; its tests read samples()); omav_fc streams the same rows with fixed memory
+// instead (app/telemetry/log_writer.hpp). Both format rows with app/telemetry/log_csv.hpp.
 #include <array>
 #include <cstdint>
 #include <string>

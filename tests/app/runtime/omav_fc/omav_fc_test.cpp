@@ -576,6 +576,23 @@ TEST(OmavFc, ANormalFlightStreamsOneLogRowPerAllocationTickAndDropsNothing) {
   EXPECT_EQ(m["samples"].get<std::uint64_t>(), rows);
 }
 
+// An --out that cannot be written (a path under a regular file): the log writer's failure is
+// reported with the file's path, the vehicle still flies its whole duration (the writer
+// never holds up the flight), and the exit code says outputs are missing (2).
+TEST(OmavFc, AnUnwritableOutIsReportedAndDoesNotShortenTheFlight) {
+  const fs::path d = fresh_dir("unwritable");
+  { std::ofstream(d / "file") << "x"; }
+  const fs::path out = d / "file" / "out";
+  const auto t0 = std::chrono::steady_clock::now();
+  const ProcResult r = fly(out, 3.0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("armed and tracking"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cannot create " + (out / "log.csv").string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rows not written"), std::string::npos) << r.output;
+  EXPECT_GE(took, 3.0);
+}
+
 // Without privileges (uid nobody, RLIMIT_RTPRIO 0) SCHED_FIFO is refused: a clear warning,
 // the threads run SCHED_OTHER, and the vehicle still flies.
 TEST(OmavFc, WithoutPrivilegesWarnsAndFallsBackToSchedOther) {
