@@ -1,12 +1,7 @@
-# sim_hal: the simulated plant and the hal adapters that expose it.
-file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER _srcs EXCLUDE REGEX ".*/programs/.*")
-add_library(omav_sim_hal STATIC ${_srcs})
-target_include_directories(omav_sim_hal PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(omav_sim_hal PUBLIC omav_hal omav_core_allocation)
-omav_strict_warnings(omav_sim_hal)
-file(GLOB _progs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/programs/*/CMakeLists.txt)
-foreach(_p ${_progs})
-  get_filename_component(_d ${_p} DIRECTORY)
-  add_subdirectory(${_d})
-endforeach()
+# sim_hal: the simulated plant and the hal adapters that expose it (programs live in app/).
+omav_glob_library(omav_sim_hal ${CMAKE_CURRENT_SOURCE_DIR} DEPS omav_hal omav_core_model omav_core_allocation)
+# The EKF's closed-loop hover harness (header-only, core only): app/ekf_sweep and the core
+# estimation tests both use it.
+add_library(omav_sim_hal_hover INTERFACE)
+target_include_directories(omav_sim_hal_hover INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(omav_sim_hal_hover INTERFACE omav_core_estimation)

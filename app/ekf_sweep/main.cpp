@@ -1,7 +1,8 @@
 // ekf_sweep — sweep the disturbance EKF's response knob (disturbance_time_constant_s, see
-// core/estimation/ekf_params.hpp) in the closed-loop hover harness (hover_sim.hpp) and print,
-// per knob value, the steady-state estimate noise and the convergence time after a
-// disturbance step. tools/ekf_sweep runs it and plots the trade-off.
+// core/estimation/ekf_params.hpp) in the closed-loop hover harness
+// (sim_hal/hover/hover_sim.hpp) and print, per knob value, the steady-state estimate noise
+// and the convergence time after a disturbance step. tools/ekf_sweep runs it and plots the
+// trade-off.
 //
 // Scenario (issue 4's case): model m = 4.5 kg, J = diag(0.10, 0.10, 0.18) (config/omav.yaml),
 // true mass 5 % higher, Δf_W = [1.0, −0.5, −2.0] N, Δτ_B = [0, 0, 0.5] N·m, sensor noise as
@@ -19,7 +20,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "app/ekf_sweep/hover_sim.hpp"
+#include "sim_hal/hover/hover_sim.hpp"
 
 using namespace omav;
 

@@ -3,7 +3,7 @@
 // a SocketCAN interface, telemetry health folded into write() when
 // can.telemetry.health_fault_fails_write, so silent/erroring ESCs and servos reach the
 // runtime's failsafe as actuator write errors), state input = drivers/udp_state::UdpStateInput
-// (samples from sim_hal/programs/can_plant_emulator, or any sender of state_packet.hpp).
+// (samples from app/can_plant_emulator, or any sender of state_packet.hpp).
 //
 // Time bases: the CanHal clock is absolute CLOCK_MONOTONIC (as CanHal requires); the state
 // packets are stamped with the sender's CLOCK_MONOTONIC, and the runtime compares stamps with

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "drivers/can_hal/rotor_raw_map.hpp"
 #include "drivers/dronecan/messages.hpp"
 
 namespace omav::drivers::can_hal {
@@ -25,18 +26,9 @@ CanActuatorOutput::CanActuatorOutput(const CanActuatorParams& p, FrameSink& sink
   }
 }
 
-int CanActuatorOutput::raw_for_speed(double w) const noexcept {
-  if (!(w > 0.0)) return 0;
-  double x = (w - p_.speed_min_rad_s) / (p_.speed_max_rad_s - p_.speed_min_rad_s);
-  x = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
-  return static_cast<int>(std::lround(p_.raw_min + x * (p_.raw_max - p_.raw_min)));
-}
+int CanActuatorOutput::raw_for_speed(double w) const noexcept { return can_hal::raw_for_speed(p_, w); }
 
-double CanActuatorOutput::speed_for_raw(int raw) const noexcept {
-  if (raw == 0) return 0.0;
-  const double x = static_cast<double>(raw - p_.raw_min) / (p_.raw_max - p_.raw_min);
-  return p_.speed_min_rad_s + x * (p_.speed_max_rad_s - p_.speed_min_rad_s);
-}
+double CanActuatorOutput::speed_for_raw(int raw) const noexcept { return can_hal::speed_for_raw(p_, raw); }
 
 bool CanActuatorOutput::add_transfer(const dc::DataType& t, std::uint8_t prio, dc::TransferIdCounter& tid,
                                      const std::uint8_t* payload, std::size_t n, std::int64_t stamp_ns) noexcept {

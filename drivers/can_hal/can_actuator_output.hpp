@@ -67,7 +67,7 @@ class CanActuatorOutput final : public hal::ActuatorOutput {
 
   hal::OutputStatus write(const hal::ActuatorCommand& cmd) noexcept override;
 
-  /// The raw command for a rotor speed (before the direction sign). Pure.
+  /// The raw command for a rotor speed (before the direction sign; rotor_raw_map.hpp). Pure.
   int raw_for_speed(double w_rad_s) const noexcept;
   /// Inverse of raw_for_speed on (raw_min, raw_max]: for tools and tests. Pure.
   double speed_for_raw(int raw) const noexcept;

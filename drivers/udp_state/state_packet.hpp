@@ -1,6 +1,6 @@
 #pragma once
-// Wire format of the state stream from the CAN plant emulator (sim_hal/programs/
-// can_plant_emulator) to omav_fc's state input over a loopback UDP socket (one datagram per
+// Wire format of the state stream from the CAN plant emulator (app/can_plant_emulator) to
+// omav_fc's state input over a loopback UDP socket (one datagram per
 // sample, newest wins). 128 bytes, little-endian, no padding:
 //   off  size  field
 //     0     4  magic  "OMST" (0x4F 0x4D 0x53 0x54)

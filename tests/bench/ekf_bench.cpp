@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "app/ekf_sweep/hover_sim.hpp"
+#include "sim_hal/hover/hover_sim.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <iostream>
 #include <vector>
 
-#include "app/ekf_sweep/hover_sim.hpp"
+#include "sim_hal/hover/hover_sim.hpp"
 #include "core/estimation/chi_square.hpp"
 
 namespace omav {

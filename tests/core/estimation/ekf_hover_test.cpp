@@ -5,7 +5,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "app/ekf_sweep/hover_sim.hpp"
+#include "sim_hal/hover/hover_sim.hpp"
 
 namespace omav {
 namespace {
@@ -29,7 +29,7 @@ double torque_error(const ekfsim::HoverSim& s) {
 }
 
 TEST(EkfHover, EffectiveDisturbanceAtHoverIsTheHandDerivedValue) {
-  // Hand derivation (hover_sim.hpp): Δf̂_W = Δf_W − (m_t − m) g e_z = [1, −0.5, −2 − 0.225·9.81].
+  // Hand derivation (sim_hal/hover/hover_sim.hpp): Δf̂_W = Δf_W − (m_t − m) g e_z = [1, −0.5, −2 − 0.225·9.81].
   ekfsim::HoverSim s(issue_case(1));
   while (s.t_s() < 6.0) s.step();
   const Vec3 expected(1.0, -0.5, -2.0 - 0.05 * 4.5 * 9.81);

@@ -1,6 +1,6 @@
 #!/bin/sh
 # HIL closed loop over a real kernel CAN stack (issue 6 (b), and the controller side of (c)):
-# sim_hal/programs/can_plant_emulator stands on vcan0 as the 12 ESCs + 6 servos and the plant;
+# app/can_plant_emulator stands on vcan0 as the 12 ESCs + 6 servos and the plant;
 # `omav_fc --hal can` flies the scenario against it (DroneCAN commands out, esc/actuator
 # Status back on the bus, state over loopback UDP). Run on the host; the flight itself runs
 # through tools/vcan-run (host vcan or a User-Mode Linux guest).

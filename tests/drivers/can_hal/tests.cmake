@@ -3,6 +3,7 @@
 # can-utils candump, decode to the commanded rotor speeds and tilt angles, without loss.
 add_executable(can_hil ${CMAKE_CURRENT_LIST_DIR}/can_hil.cpp)
 target_link_libraries(can_hil PRIVATE omav_drivers omav_config omav_can_text)
+omav_test_warnings(can_hil)
 set(OMAV_HIL_SECONDS 5 CACHE STRING "Seconds of 200 Hz traffic in the CAN HIL test")
 add_test(NAME drivers_can_hil_a
          COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-run
@@ -25,7 +26,7 @@ set_tests_properties(drivers_vcan_run_passthrough PROPERTIES LABELS "hil" TIMEOU
 # healthy run, but the silent run had 43 unhealthy ticks of 400 before the fault: still FAIL. The shared-socket receive path itself is verified by
 # drivers_socketcan_hil (CanHalReceivesTelemetryWhileSending). Run by hand where vcan exists:
 #   tools/vcan-run sh tests/drivers/can_hal/hil_telemetry.sh BUILD/tests/can_hil \
-#       BUILD/sim_hal/programs/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
+#       BUILD/app/can_plant_emulator/can_plant_emulator config/omav.yaml 6 vcan0
 
 # HIL (c), bus flood: the same 200 Hz traffic while cangen floods the bus with random frames.
 add_test(NAME drivers_can_hil_a_flood
@@ -37,7 +38,8 @@ set_tests_properties(drivers_can_hil_a_flood PROPERTIES LABELS "hil" TIMEOUT 240
 
 # omav_fc's --hal can glue (app/omav_fc/can_bridge.cpp is part of the omav_fc executable, so
 # it is compiled into this test too): state time base, heap-free state path, clock, errors.
-omav_add_gtest(${CMAKE_CURRENT_LIST_DIR}/fc_can_bridge_check.cpp omav_drivers omav_runtime)
+omav_add_gtest(${CMAKE_CURRENT_LIST_DIR}/fc_can_bridge_check.cpp omav_drivers omav_runtime omav_config omav_flight
+               omav_telemetry omav_sim_hal)
 target_sources(drivers_can_hal_fc_can_bridge_check PRIVATE ${PROJECT_SOURCE_DIR}/app/omav_fc/can_bridge.cpp)
 
 # `omav_fc --hal can` without the interface: a clear error and a non-zero exit (runs anywhere,

@@ -3,7 +3,10 @@
 // from omav_fc's node, drives the simulated plant (sim_hal/plant, config `sim:`) in real
 // time, publishes uavcan.equipment.esc.Status (one node per ESC) and actuator.Status (one
 // node per servo) and streams the plant's state to omav_fc over loopback UDP (packet format:
-// drivers/udp_state/state_packet.hpp; stamp_ns is this process's CLOCK_MONOTONIC).
+// drivers/udp_state/state_packet.hpp; stamp_ns is this process's CLOCK_MONOTONIC). A program,
+// so it lives in app/: it reads the config through app/config, maps raw commands to rotor
+// speeds with the driver's map (drivers/can_hal/rotor_raw_map.hpp) and takes its clock and
+// SIGINT/SIGTERM handling from app/runtime.
 //
 //   can_plant_emulator [--config FILE] [--iface vcan0] [--state-port 47800] [--duration S]
 //                      [--telemetry-hz 20] [--start X,Y,Z] [--silent-esc SLOT --fault-at S]
@@ -25,17 +28,15 @@
 // --hal sim world is frozen until take-off). Both are used by the closed-loop HIL test
 // (tests/drivers/can_hal/hil_closed_loop.sh).
 //
-// Inverse maps (config `can:`): rotor r's speed = inverse raw map of
+// Inverse maps (config `can:`): rotor r's speed = speed_for_raw (rotor_raw_map.hpp) of
 // RawCommand.cmd[esc_index[r]] · direction[r]; unit u's tilt = (position(actuator_id[u]) −
 // offset[u]) · sign[u]. All raw commands zero = disarmed. ESC node ids: esc_node_base + slot,
 // servo node ids: servo_node_base + u (defaults 10 and 40).
 #include <CLI/CLI.hpp>
 #include <pthread.h>
 #include <sched.h>
-#include <time.h>
 
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -45,6 +46,9 @@
 #include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
+#include "app/runtime/periodic_loop.hpp"
+#include "app/runtime/signals.hpp"
+#include "drivers/can_hal/rotor_raw_map.hpp"
 #include "drivers/dronecan/messages.hpp"
 #include "drivers/dronecan/reassembler.hpp"
 #include "drivers/dronecan/transfer.hpp"
@@ -53,17 +57,9 @@
 #include "sim_hal/plant/plant.hpp"
 
 namespace dc = omav::drivers::dronecan;
+using omav::runtime::monotonic_ns;
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM: leave the loop, print the counters
-extern "C" void on_stop_signal(int) { g_stop = 1; }
-
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 // Telemetry of one wake-up is collected and goes out in one sendmmsg (SocketCan::
 // try_send_batch): ~40 frames for 12 esc.Status + 6 actuator.Status in one syscall instead of
@@ -178,8 +174,11 @@ int main(int argc, char** argv) {
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) std::cerr << "can_plant_emulator: SCHED_FIFO refused\n";
   }
 
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  // SIGINT/SIGTERM: leave the loop, print the counters.
+  if (!omav::runtime::install_shutdown_handlers()) {
+    std::cerr << "can_plant_emulator: cannot install the SIGINT/SIGTERM handlers\n";
+    return 1;
+  }
   dc::Reassembler rx;
   Publisher pub{can};
   std::array<dc::CanFrame, omav::drivers::socketcan::SocketCan::kMaxBatch> rx_frames{};
@@ -240,7 +239,7 @@ int main(int argc, char** argv) {
       pub.publish(dc::kActuatorStatus, static_cast<std::uint8_t>(servo_node_base + u), buf, dc::encode(st, buf, sizeof buf));
     }
   };
-  const std::int64_t t0 = mono_ns();
+  const std::int64_t t0 = monotonic_ns();
   // The plant's time on CLOCK_MONOTONIC: the state it holds is the state at plant_ns. Until
   // released (--wait-for-arm) the plant is frozen and plant_ns follows the wake-ups.
   // Wake-ups on a grid of state periods, phased (--phase-us) so that each state sample reaches
@@ -258,7 +257,7 @@ int main(int argc, char** argv) {
   // trip. A wake-up more than 200 ms late (the guest not scheduled) jumps the plant's time.
   for (;;) {
     if (duration > 0 && static_cast<double>(next - t0) * 1e-9 >= duration) break;
-    if (g_stop != 0) break;
+    if (omav::runtime::shutdown_requested()) break;
     // 1. Commands: one recvmmsg per batch of frames.
     std::size_t n_rx = 0;
     std::size_t i_rx = 0;
@@ -289,10 +288,7 @@ int main(int argc, char** argv) {
           const auto i = static_cast<std::size_t>(r);
           const int raw = m.cmd[static_cast<std::size_t>(p.esc_index[i])] * p.direction[i];
           any = any || raw != 0;
-          cmd.rotor_speed_rad_s[i] =
-              raw <= 0 ? 0.0
-                       : p.speed_min_rad_s + (raw - p.raw_min) * (p.speed_max_rad_s - p.speed_min_rad_s) /
-                                                 (p.raw_max - p.raw_min);
+          cmd.rotor_speed_rad_s[i] = raw <= 0 ? 0.0 : omav::drivers::can_hal::speed_for_raw(p, raw);
         }
         cmd.armed = any;
         if (any && !released) {  // take-off: the plant starts at this command's arrival
@@ -367,17 +363,16 @@ int main(int argc, char** argv) {
     // 4. Real time: sleep to the next grid point (one clock read per wake-up: under
     // User-Mode Linux every clock_gettime is a syscall).
     next += period_ns;
-    const std::int64_t now = mono_ns();
+    const std::int64_t now = monotonic_ns();
     if (next > now) {
-      timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      omav::runtime::sleep_until_ns(next);  // a signal ends the run at the next wake-up
     } else {
       next += (now - next) / period_ns * period_ns;  // late: the latest grid point not after now
     }
   }
   const auto& c = rx.counters();
   const auto& x = plant.state();
-  std::printf("emulator: wall_s=%.2f plant_s=%.2f ", static_cast<double>(mono_ns() - t0) * 1e-9, plant.time_s());
+  std::printf("emulator: wall_s=%.2f plant_s=%.2f ", static_cast<double>(monotonic_ns() - t0) * 1e-9, plant.time_s());
   std::printf("emulator: kernel_drops=%llu rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
               "late_commands=%llu pending_overflow=%llu plant_jumps=%llu phase_us=%d "
               "telemetry_frames=%llu telemetry_dropped=%llu telemetry_transfers=%llu telemetry_batches=%llu rx_batches=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "

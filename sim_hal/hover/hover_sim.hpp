@@ -1,6 +1,9 @@
 #pragma once
 // Closed-loop hover harness for the disturbance EKF (tests in tests/core/estimation and the
 // tools/ekf_sweep program). Not flight code: it allocates freely and uses <random>.
+// In sim_hal (a simulated plant, core-only dependencies, header-only library omav_sim_hal_hover)
+// because both app/ekf_sweep and tests/core/estimation use it: app/ may not include tests/,
+// and core tests include no app/.
 //
 // Loop, as in the flight stack (app/flight): at every 200 Hz allocation step the EKF predicts
 // with the wrench commanded over the last step; every `meas_every` steps it fuses a noisy pose
