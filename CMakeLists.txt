@@ -3,6 +3,8 @@ project(omav VERSION 0.1.0 LANGUAGES CXX)
 
 # omav: real-time NMPC flight controller for overactuated tilt-rotor MAVs.
 # Target graph (one direction): omav_core <- omav_hal <- {omav_drivers, omav_sim_hal} <- app
+# (in app: omav_flight links only core + hal; omav_compose joins it to omav_config). The
+# include direction is checked by tools/check-layering (ctest layering_includes).
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -14,7 +16,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(OMAV_BUILD_TESTS "Build unit tests" ON)
 option(OMAV_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
-option(OMAV_SANITIZE "Sanitizers to enable: '', 'address,undefined' or 'thread'" "")
+set(OMAV_SANITIZE "" CACHE STRING "Sanitizers to enable: '' (none), 'address,undefined' or 'thread'")
+set_property(CACHE OMAV_SANITIZE PROPERTY STRINGS "" "address,undefined" "address" "undefined" "thread")
 option(OMAV_STATIC_LIBSTDCXX "Link libstdc++/libgcc statically (onboard deployment)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)

@@ -7,7 +7,7 @@
 
 #include "app/config/config_error.hpp"
 #include "app/config/scenario_config.hpp"
-#include "app/flight/controller_factory.hpp"
+#include "app/compose/controller_factory.hpp"
 #include "app/omav_sim/sim_runner.hpp"
 
 int main(int argc, char** argv) {

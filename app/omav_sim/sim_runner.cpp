@@ -9,7 +9,7 @@
 #include "app/config/vehicle_config.hpp"
 #include "app/flight/allocation_task.hpp"
 #include "app/flight/control_task.hpp"
-#include "app/flight/controller_factory.hpp"
+#include "app/compose/controller_factory.hpp"
 #include "app/flight/gated_state_input.hpp"
 #include "sim_hal/sim_hal_adapters.hpp"
 #include "core/reference/state_on_reference.hpp"

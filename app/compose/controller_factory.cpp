@@ -1,4 +1,4 @@
-#include "app/flight/controller_factory.hpp"
+#include "app/compose/controller_factory.hpp"
 
 #include <functional>
 #include <stdexcept>

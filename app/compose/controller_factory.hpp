@@ -1,6 +1,8 @@
 #pragma once
 // Builds a named controller stack (wrench controller + optional disturbance observer) from
 // the configuration, at start-up. The list of names is the CLI's `--controller` choices.
+// Composition layer (omav_compose): it parses YAML (app/config), so it is not part of
+// omav_flight, which links only core and hal. Namespace kept as omav::flight for its callers.
 #include <memory>
 #include <string>
 #include <vector>
