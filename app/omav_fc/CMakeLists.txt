@@ -1,6 +1,7 @@
-# omav_fc: the onboard flight-controller binary (issue 5). rt_hooks.cpp replaces operator
-# new and interposes pthread_mutex_lock/rwlock acquisitions for the real-time monitors; under
-# ThreadSanitizer the lock interposer would hide locks from TSan, so it is left out there.
+# omav_fc: the onboard flight-controller binary (issue 5). omav_heap_hook replaces operator
+# new and the C allocator, rt_hooks.cpp interposes pthread_mutex_lock/rwlock acquisitions for
+# the real-time monitors; under ThreadSanitizer the lock interposer would hide locks from TSan,
+# so it is left out there.
 find_package(CLI11 REQUIRED)
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(OMAV_SANITIZE MATCHES "thread")
@@ -9,5 +10,6 @@ endif()
 add_executable(omav_fc ${_srcs})
 target_link_libraries(omav_fc PRIVATE omav_runtime omav_flight omav_telemetry omav_config
                                       omav_sim_hal omav_drivers CLI11::CLI11 Threads::Threads)
+target_link_libraries(omav_fc PRIVATE omav_heap_hook omav_compose)
 target_compile_definitions(omav_fc PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omav_strict_warnings(omav_fc)

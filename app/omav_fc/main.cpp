@@ -23,10 +23,11 @@
 #include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
-#include "app/flight/controller_factory.hpp"
+#include "app/compose/controller_factory.hpp"
 #include "app/omav_fc/can_bridge.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
 #include "app/omav_fc/report.hpp"
+#include "app/runtime/heap_hook.hpp"
 #include "app/runtime/signals.hpp"
 #include "app/telemetry/tracking_metrics.hpp"
 #include "core/reference/state_on_reference.hpp"
@@ -81,6 +82,7 @@ int self_test_monitors() {
     runtime::rt_monitor::attach_this_thread(&slot);
     auto* v = new std::vector<int>(10);
     delete v;
+    runtime::heap_hook::probe_c_allocation();  // malloc + free: counted as c_allocations
     static std::mutex mu;
     { std::lock_guard<std::mutex> g(mu); }
     runtime::rt_monitor::attach_this_thread(nullptr);
@@ -89,6 +91,7 @@ int self_test_monitors() {
   runtime::rt_monitor::disarm();
   nlohmann::json j{{"hooks_installed", runtime::rt_monitor::hooks_installed()},
                    {"allocations", slot.allocations.load()},
+                   {"c_allocations", slot.c_allocations.load()},
                    {"locks", slot.lock_calls.load()}};
   std::cout << j.dump() << "\n";
   return 0;

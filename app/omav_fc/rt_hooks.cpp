@@ -1,61 +1,26 @@
-// omav_fc only: the process-wide heap and lock monitors (app/runtime/rt_monitor.hpp).
-// Replaces the global operator new/delete so every allocation is reported to
-// rt_monitor::note_allocation(), and interposes pthread_mutex_lock/trylock and the rwlock
+// omav_fc only: the process-wide heap and lock monitors (app/runtime/rt_monitor.hpp). Heap:
+// app/runtime/heap_hook.cpp (operator new/delete and malloc/calloc/realloc/aligned_alloc/...,
+// reported to rt_monitor). Locks: interposes pthread_mutex_lock/trylock and the rwlock
 // acquisitions (std::mutex, std::shared_mutex and glibc callers through the PLT all land
 // here) so lock acquisitions are reported to rt_monitor::note_lock(). After arming, any
 // count attributed to a real-time thread is a violation of the real-time contract.
 #include <pthread.h>
 
-#include <cstdlib>
-#include <new>
-
+#include "app/runtime/heap_hook.hpp"
 #include "app/runtime/rt_monitor.hpp"
 
 namespace rtm = omav::runtime::rt_monitor;
 
 namespace {
-void* counted(std::size_t n) {
-  rtm::note_allocation();
-  if (n == 0) n = 1;
-  if (void* p = std::malloc(n)) return p;
-  throw std::bad_alloc();
-}
-void* counted_aligned(std::size_t n, std::size_t a) {
-  rtm::note_allocation();
-  if (n == 0) n = a;
-  n = (n + a - 1) / a * a;
-  if (void* p = std::aligned_alloc(a, n)) return p;
-  throw std::bad_alloc();
-}
+// The heap hook is the shared one (library omav_heap_hook, also linked by every test);
+// referring to it here makes a binary with the lock hooks but without the heap hook fail to
+// link instead of reporting zeros.
 struct MarkInstalled {
-  MarkInstalled() noexcept { rtm::mark_hooks_installed(); }
+  MarkInstalled() noexcept {
+    if (omav::runtime::heap_hook::installed()) rtm::mark_hooks_installed();
+  }
 } g_mark;
 }  // namespace
-
-void* operator new(std::size_t n) { return counted(n); }
-void* operator new[](std::size_t n) { return counted(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  rtm::note_allocation();
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  rtm::note_allocation();
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_aligned(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_aligned(n, static_cast<std::size_t>(a));
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 // glibc exports the implementations under these (compat-versioned) aliases too; binding to
 // them with .symver avoids dlsym (which may allocate) and recursion into the hooks below.

@@ -1,9 +1,20 @@
 # omav_runtime: real-time primitives of the onboard binary (periodic loops, lock-free
 # exchange, RT setup, health histograms, failsafe machine, allocation/lock monitors).
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER _srcs EXCLUDE REGEX "/heap_hook\\.cpp$")
 add_library(omav_runtime STATIC ${_srcs})
 target_include_directories(omav_runtime PUBLIC ${PROJECT_SOURCE_DIR})
-# Header-only use of hal/ and core/ (plain data); no link dependency on their libraries.
-target_link_libraries(omav_runtime PUBLIC Eigen3::Eigen Threads::Threads)
+# hal/ and core/ headers (plain data: the actuator command).
+target_link_libraries(omav_runtime PUBLIC omav_hal Eigen3::Eigen Threads::Threads)
 omav_strict_warnings(omav_runtime)
 target_link_libraries(omav_app_libs INTERFACE omav_runtime)
+
+# omav_heap_hook: the process's replacement operator new/delete and C allocator entry points
+# (heap_hook.hpp). An OBJECT library, never part of an archive: a replacement operator new must
+# be linked on purpose, by omav_fc and by every test executable (tests/CMakeLists.txt), not
+# pulled into whatever links omav_runtime.
+add_library(omav_heap_hook OBJECT heap_hook.cpp)
+target_include_directories(omav_heap_hook PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omav_heap_hook PUBLIC omav_runtime)
+target_compile_options(omav_heap_hook PRIVATE -fno-builtin)
+omav_strict_warnings(omav_heap_hook)

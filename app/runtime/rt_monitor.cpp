@@ -24,6 +24,14 @@ void note_allocation() noexcept {
   g_allocs.fetch_add(1, std::memory_order_relaxed);
   if (RtThreadSlot* s = tl_slot) s->allocations.fetch_add(1, std::memory_order_relaxed);
 }
+void note_c_allocation() noexcept {
+  if (!g_armed.load(std::memory_order_relaxed)) return;
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (RtThreadSlot* s = tl_slot) {
+    s->allocations.fetch_add(1, std::memory_order_relaxed);
+    s->c_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
+}
 void note_lock() noexcept {
   if (!g_armed.load(std::memory_order_relaxed)) return;
   g_locks.fetch_add(1, std::memory_order_relaxed);

@@ -149,7 +149,7 @@ endif()
 if(TARGET omav_fc)
   add_test(NAME cross.selftest.omav_fc COMMAND omav_fc --self-test-monitors)
   set_tests_properties(cross.selftest.omav_fc PROPERTIES LABELS "cross;cross-emulated" TIMEOUT 60
-    PASS_REGULAR_EXPRESSION "\"allocations\":[1-9][0-9]*,\"hooks_installed\":true,\"locks\":[1-9]")
+    PASS_REGULAR_EXPRESSION "\"allocations\":[1-9][0-9]*,\"c_allocations\":[1-9][0-9]*,\"hooks_installed\":true,\"locks\":[1-9]")
 endif()
 
 # For tools/omav-cross (--compare and the summary).

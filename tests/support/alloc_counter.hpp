@@ -1,13 +1,17 @@
 #pragma once
-// Heap-allocation counter for tests: replaces the global operator new/delete of every
-// test executable and counts calls made while a HeapGuard is alive (any thread).
+// Heap-allocation counter for tests: every test executable links the process's heap hook
+// (app/runtime/heap_hook.hpp: operator new and, outside ASan/TSan builds, malloc, calloc,
+// realloc, aligned_alloc, posix_memalign, ...) and HeapGuard counts the allocation calls made
+// while it is alive (any thread).
 #include <atomic>
 #include <cstddef>
 
 namespace omav::test {
 
-/// Number of operator new calls since the process started (all threads).
+/// Number of allocation calls since the process started (all threads).
 std::size_t heap_allocations() noexcept;
+/// False where the C allocator is not hooked (ASan/TSan builds): malloc is then not counted.
+bool c_allocations_counted() noexcept;
 
 /// Counts heap allocations made during its lifetime.
 class HeapGuard {

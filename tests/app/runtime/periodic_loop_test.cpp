@@ -68,7 +68,7 @@ TEST(PeriodicLoop, OverrunsAreCountedAndPastReleasesSkipped) {
       // The next release is after the body ended (the past ones were skipped).
       EXPECT_GT(ticks[i + 1].release_ns, ends[i]);
     }
-    if ((i + 1) % 5 == 0) EXPECT_GE(gap, 3u) << "deliberate 2.5-period overrun at tick " << i;
+    if ((i + 1) % 5 == 0) { EXPECT_GE(gap, 3u) << "deliberate 2.5-period overrun at tick " << i; }
   }
   // The last tick (index 20, not a busy one) may itself have overrun only by a hiccup.
   EXPECT_GE(h.overruns.load(), overruns);

@@ -177,6 +177,8 @@ TEST(OmavFc, MonitorsCountAllocationsAndLocksOfAMonitoredThread) {
   const json j = json::parse(r.output);
   EXPECT_TRUE(j["hooks_installed"].get<bool>());
   EXPECT_GE(j["allocations"].get<int>(), 1);
+  // The probe's malloc (issue 15 item 7: a malloc in a real-time loop must not pass unseen).
+  EXPECT_GE(j["c_allocations"].get<int>(), 1);
   EXPECT_GE(j["locks"].get<int>(), 1);
 }
 
