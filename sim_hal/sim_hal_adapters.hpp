@@ -1,8 +1,7 @@
 #pragma once
-// hal adapters over the simulated plant: actuator output into the plant, the plant's noisy
-// state samples as the state input, and the plant's time as the clock (lock-step).
+// hal adapters over the simulated plant: actuator output into the plant and the plant's noisy
+// state samples as the state input (lock-step).
 #include "hal/actuator_output.hpp"
-#include "hal/clock.hpp"
 #include "hal/state_input.hpp"
 #include "sim_hal/plant/plant.hpp"
 
@@ -31,11 +30,6 @@ class SimStateInput final : public hal::StateInput {
     latest_ = plant_.measure();
     has_ = true;
   }
-  /// Test hook: replace the next delivered sample (fault injection).
-  void inject(const hal::StateMeasurement& m) noexcept {
-    latest_ = m;
-    has_ = true;
-  }
   bool read_latest(hal::StateMeasurement& out) noexcept override {
     if (!has_) return false;
     out = latest_;
@@ -46,15 +40,6 @@ class SimStateInput final : public hal::StateInput {
   Plant& plant_;
   hal::StateMeasurement latest_;
   bool has_{false};
-};
-
-class SimClock final : public hal::Clock {
- public:
-  explicit SimClock(const Plant& plant) noexcept : plant_(plant) {}
-  std::int64_t now_ns() const noexcept override { return plant_.time_ns(); }
-
- private:
-  const Plant& plant_;
 };
 
 }  // namespace omav::sim

@@ -4,9 +4,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test helpers (tests/support). alloc_counter reads the process's heap hook
+# (app/runtime/heap_hook.hpp), the same one omav_fc links: an OBJECT library's objects reach
+# only the targets that link it directly, so every test executable links omav_heap_hook itself.
 add_library(omav_test_support OBJECT support/alloc_counter.cpp)
 target_include_directories(omav_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(omav_test_support PUBLIC GTest::gtest)
+target_link_libraries(omav_test_support PUBLIC GTest::gtest omav_heap_hook)
+omav_strict_warnings(omav_test_support)
+
+# Warnings of test code: the strict set (cmake/OmavTargets.cmake) as -Werror. gtest's and
+# gmock's macros are not a problem for it (GTest's headers are system headers).
+function(omav_test_warnings target)
+  omav_strict_warnings(${target})
+endfunction()
 
 set(OMAV_TEST_LIBS_core omav_core)
 set(OMAV_TEST_LIBS_hal omav_hal)
@@ -25,7 +35,8 @@ function(omav_add_gtest src)
   string(REGEX REPLACE "\\.cpp$" "" _name ${_rel})
   string(REPLACE "/" "_" _name ${_name})
   add_executable(${_name} ${src})
-  target_link_libraries(${_name} PRIVATE ${ARGN} omav_test_support GTest::gtest_main Threads::Threads)
+  target_link_libraries(${_name} PRIVATE ${ARGN} omav_test_support omav_heap_hook GTest::gtest_main Threads::Threads)
+  omav_test_warnings(${_name})
   target_compile_definitions(${_name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               OMAV_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(DEFINED OMAV_TEST_RESOURCE_LOCK_${_name})
@@ -36,7 +47,9 @@ function(omav_add_gtest src)
   endif()
 endfunction()
 
-# tests/core/<sub>/ link only omav_core_<sub> (a folder's tests build without the others).
+# tests/core/<sub>/ link only omav_core_<sub> (a folder's tests build without the others),
+# plus what OMAV_TEST_EXTRA_core_<sub> names (the EKF tests' hover harness lives in sim_hal/).
+set(OMAV_TEST_EXTRA_core_estimation omav_sim_hal_hover)
 file(GLOB_RECURSE _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cpp)
 foreach(_t ${_tests})
   file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR}/core ${_t})
@@ -45,7 +58,7 @@ foreach(_t ${_tests})
     set(_sub model)
   endif()
   if(TARGET omav_core_${_sub})
-    omav_add_gtest(${_t} omav_core_${_sub})
+    omav_add_gtest(${_t} omav_core_${_sub} ${OMAV_TEST_EXTRA_core_${_sub}})
   else()
     omav_add_gtest(${_t} omav_core)
   endif()
@@ -59,6 +72,7 @@ endforeach()
 # tests/app/<sub>/ link the library of app/<sub> where one is named here, else everything.
 set(OMAV_TEST_LIBS_app_config omav_config)
 set(OMAV_TEST_LIBS_app_flight omav_flight omav_sim_hal)
+set(OMAV_TEST_LIBS_app_compose omav_compose)
 set(OMAV_TEST_LIBS_app_telemetry omav_telemetry)
 set(OMAV_TEST_LIBS_app_omav_sim omav_simrun)
 file(GLOB_RECURSE _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)
@@ -83,6 +97,7 @@ if(OMAV_BUILD_BENCHMARKS)
   foreach(_b ${_benches})
     get_filename_component(_n ${_b} NAME_WE)
     add_executable(${_n} ${_b})
-    target_link_libraries(${_n} PRIVATE omav_app_libs benchmark::benchmark)
+    target_link_libraries(${_n} PRIVATE omav_app_libs omav_sim_hal_hover benchmark::benchmark)
+    omav_test_warnings(${_n})
   endforeach()
 endif()

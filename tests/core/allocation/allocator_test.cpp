@@ -33,8 +33,9 @@ TEST(Allocator, ReproducesRandomFeasibleWrenchesTo1e9) {
     // A X = w, X rebuilt from the outputs: f_l = T sin α, f_v = T cos α.
     AllocVector X(allocation_columns(alloc.geometry()));
     for (int i = 0; i < 6; ++i) {
-      X(2 * i) = r.unit_thrust_N[i] * std::sin(r.tilt_rad[i]);
-      X(2 * i + 1) = r.unit_thrust_N[i] * std::cos(r.tilt_rad[i]);
+      const auto u = static_cast<std::size_t>(i);
+      X(2 * i) = r.unit_thrust_N[u] * std::sin(r.tilt_rad[u]);
+      X(2 * i + 1) = r.unit_thrust_N[u] * std::cos(r.tilt_rad[u]);
     }
     const Vec6 w_rebuilt = alloc.A() * X;
     EXPECT_LE((w_rebuilt - w.stacked()).norm(), 1e-9 * w.stacked().norm());
@@ -60,8 +61,8 @@ TEST(Allocator, HoverGivesEqualRotorSpeedsAndVerticalTilts) {
   ASSERT_TRUE(alloc.allocate({Vec3(0, 0, m * g), Vec3::Zero()}, Vec6::Zero(), r));
   // 12 rotors share m g: ω = √(m g / (12 k_f)).
   const double omega = std::sqrt(m * g / (12.0 * 1.0e-5));
-  for (int k = 0; k < 12; ++k) EXPECT_NEAR(r.rotor_speed_rad_s[k], omega, 1e-9);
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(r.tilt_rad[i], 0.0, 1e-12);
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_NEAR(r.rotor_speed_rad_s[k], omega, 1e-9);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.tilt_rad[i], 0.0, 1e-12);
 }
 
 TEST(Allocator, PureYawTorqueTiltsAllArmsTheSameWay) {
@@ -69,7 +70,7 @@ TEST(Allocator, PureYawTorqueTiltsAllArmsTheSameWay) {
   Allocator alloc(dodecacopter());
   AllocationResult r;
   ASSERT_TRUE(alloc.allocate({Vec3(0, 0, 44.0), Vec3(0, 0, 1.0)}, Vec6::Zero(), r));
-  for (int i = 1; i < 6; ++i) EXPECT_NEAR(r.tilt_rad[i], r.tilt_rad[0], 1e-12);
+  for (std::size_t i = 1; i < 6; ++i) EXPECT_NEAR(r.tilt_rad[i], r.tilt_rad[0], 1e-12);
   // Tangential force per arm: τ_z / (6 L), vertical 44/6: α = atan2(−τ/(6L), 44/6).
   EXPECT_NEAR(r.tilt_rad[0], std::atan2(-1.0 / (6 * 0.3), 44.0 / 6.0), 1e-12);
 }
@@ -85,14 +86,15 @@ TEST(Allocator, TiltCommandsStayContinuousThroughPi) {
     const double phi = 4.0 * M_PI * k / 1000.0;  // two full turns
     const Vec3 f(0.0, -30.0 * std::sin(phi), 30.0 * std::cos(phi));
     ASSERT_TRUE(alloc.allocate({f, Vec3::Zero()}, Vec6::Zero(), r));
-    if (!first)
-      for (int i = 0; i < 6; ++i) EXPECT_LT(std::abs(r.tilt_rad[i] - prev[i]), 0.1) << k << " " << i;
+    if (!first) {
+      for (std::size_t i = 0; i < 6; ++i) EXPECT_LT(std::abs(r.tilt_rad[i] - prev[i]), 0.1) << k << " " << i;
+    }
     prev = r.tilt_rad;
     first = false;
   }
   // After two turns of the force the arms whose lateral axis is along y have turned ≈ 4π.
   double max_abs = 0.0;
-  for (int i = 0; i < 6; ++i) max_abs = std::max(max_abs, std::abs(prev[i]));
+  for (std::size_t i = 0; i < 6; ++i) max_abs = std::max(max_abs, std::abs(prev[i]));
   EXPECT_GT(max_abs, 3.0 * M_PI);
 }
 
@@ -107,7 +109,7 @@ TEST(Allocator, SaturationScalesWrenchAndKeepsDirection) {
   EXPECT_NEAR(a.normalized().dot(w.stacked().normalized()), 1.0, 1e-12);
   EXPECT_NEAR(a.norm(), r.scale * w.stacked().norm(), 1e-9);
   double max_speed = 0.0;
-  for (int k = 0; k < 12; ++k) max_speed = std::max(max_speed, r.rotor_speed_rad_s[k]);
+  for (std::size_t k = 0; k < 12; ++k) max_speed = std::max(max_speed, r.rotor_speed_rad_s[k]);
   EXPECT_NEAR(max_speed, 1000.0, 1e-6);  // the binding rotor sits exactly at its limit
 }
 
@@ -117,12 +119,12 @@ TEST(Allocator, ZeroThrustHoldsTiltAndIsFinite) {
   ASSERT_TRUE(alloc.allocate({Vec3(5.0, 3.0, 30.0), Vec3(0.2, 0, 0)}, Vec6::Zero(), r));
   const auto held = r.tilt_rad;
   ASSERT_TRUE(alloc.allocate({Vec3::Zero(), Vec3::Zero()}, Vec6::Ones(), r));
-  for (int i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < 6; ++i) {
     EXPECT_TRUE(std::isfinite(r.tilt_rad[i]));
     EXPECT_EQ(r.tilt_rad[i], held[i]);
     EXPECT_TRUE(std::isfinite(r.tilt_rate_rad_s[i]));
   }
-  for (int k = 0; k < 12; ++k) EXPECT_EQ(r.rotor_speed_rad_s[k], 0.0);
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_EQ(r.rotor_speed_rad_s[k], 0.0);
 }
 
 TEST(Allocator, NanWrenchIsRejectedAndOutputUntouched) {
@@ -131,7 +133,7 @@ TEST(Allocator, NanWrenchIsRejectedAndOutputUntouched) {
   ASSERT_TRUE(alloc.allocate({Vec3(0, 0, 44.0), Vec3::Zero()}, Vec6::Zero(), r));
   const AllocationResult before = r;
   EXPECT_FALSE(alloc.allocate({Vec3(NAN, 0, 44.0), Vec3::Zero()}, Vec6::Zero(), r));
-  for (int k = 0; k < 12; ++k) EXPECT_EQ(r.rotor_speed_rad_s[k], before.rotor_speed_rad_s[k]);
+  for (std::size_t k = 0; k < 12; ++k) EXPECT_EQ(r.rotor_speed_rad_s[k], before.rotor_speed_rad_s[k]);
 }
 
 TEST(Allocator, TiltRateOfEq8MatchesFiniteDifference) {
@@ -142,7 +144,7 @@ TEST(Allocator, TiltRateOfEq8MatchesFiniteDifference) {
   AllocationResult r0, r1;
   ASSERT_TRUE(a1.allocate(Wrench::from_stacked(w0), wdot, r0));
   ASSERT_TRUE(a2.allocate(Wrench::from_stacked(w0 + h * wdot), wdot, r1));
-  for (int i = 0; i < 6; ++i)
+  for (std::size_t i = 0; i < 6; ++i)
     EXPECT_NEAR(r0.tilt_rate_rad_s[i], (r1.tilt_rad[i] - r0.tilt_rad[i]) / h, 1e-4);
 }
 
@@ -160,7 +162,7 @@ TEST(Allocator, FixedRotorHexacopterWithCantedRotorsIsExpressible) {
   L.spin = {1, 0};
   L.alternate_spin = true;
   L.tilt_locked = true;
-  for (int i = 0; i < 6; ++i) L.locked_angle_rad[i] = (i % 2 ? -1.0 : 1.0) * 0.5236;
+  for (std::size_t i = 0; i < 6; ++i) L.locked_angle_rad[i] = (i % 2 ? -1.0 : 1.0) * 0.5236;
   RotorModel rm = rotor();
   rm.speed_max_rad_s = 1400.0;
   Allocator alloc(radial_geometry(L, rm, 0.0));
@@ -170,7 +172,7 @@ TEST(Allocator, FixedRotorHexacopterWithCantedRotorsIsExpressible) {
   ASSERT_TRUE(alloc.allocate(w, Vec6::Zero(), r));
   EXPECT_FALSE(r.below_idle);  // hover-like wrench needs only positive thrust
   EXPECT_LE((r.wrench_achieved.stacked() - w.stacked()).norm(), 1e-9 * w.stacked().norm());
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(r.tilt_rad[i], L.locked_angle_rad[i]);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(r.tilt_rad[i], L.locked_angle_rad[i]);
 }
 
 TEST(Allocator, AllocateDoesNotAllocateHeap) {

@@ -221,8 +221,8 @@ void check_instance(unsigned seed, int* active_count) {
   active_set_solve(d, act, Eigen::Map<const VectorXd>(act_v.data(), static_cast<Eigen::Index>(act_v.size())), w2, nu2);
   EXPECT_LE((w2 - w).lpNorm<Eigen::Infinity>(), 1e-6) << "seed " << seed;
   for (int j = 0; j < w2.size(); ++j) {
-    if (std::isfinite(d.lb(j))) EXPECT_GE(w2(j), d.lb(j) - 1e-9);
-    if (std::isfinite(d.ub(j))) EXPECT_LE(w2(j), d.ub(j) + 1e-9);
+    if (std::isfinite(d.lb(j))) { EXPECT_GE(w2(j), d.lb(j) - 1e-9); }
+    if (std::isfinite(d.ub(j))) { EXPECT_LE(w2(j), d.ub(j) + 1e-9); }
   }
   for (std::size_t a = 0; a < act.size(); ++a) {
     // +ν on a lower bound row equals −λ_l ≤ 0; on an upper bound row +λ_u ≥ 0.

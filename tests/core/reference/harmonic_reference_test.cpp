@@ -72,7 +72,7 @@ TEST(HarmonicReference, StartsFromHover) {
 
 TEST(PhaseRamp, IsContinuousAtTheEndOfTheRamp) {
   const auto a = phase_ramp(3.0 - 1e-9, 3.0), b = phase_ramp(3.0 + 1e-9, 3.0);
-  for (int k = 0; k <= 2; ++k) EXPECT_NEAR(a.derivative(k), b.derivative(k), 1e-7) << k;
+  for (std::size_t k = 0; k <= 2; ++k) EXPECT_NEAR(a.derivative(k), b.derivative(k), 1e-7) << k;
   EXPECT_NEAR(b.derivative(0), 1.5, 1e-8);
   EXPECT_NEAR(b.derivative(1), 1.0, 1e-8);
 }

@@ -184,7 +184,7 @@ TEST(SocketCanHil, SendBatchQueuesEveryFrameInOrderAcrossChunks) {
     EXPECT_EQ(got[i].data[1], out[i].data[1]) << "frame " << i << " out of order";
     EXPECT_GE(got[i].stamp_ns, before - 1'000'000);
     EXPECT_LE(got[i].stamp_ns, after + 1'000'000);
-    if (i > 0) EXPECT_GE(got[i].stamp_ns, got[i - 1].stamp_ns);
+    if (i > 0) { EXPECT_GE(got[i].stamp_ns, got[i - 1].stamp_ns); }
   }
   // Batched receive: far fewer calls than frames (kMaxBatch per call at most).
   EXPECT_GE(calls, (kN + sc::SocketCan::kMaxBatch - 1) / sc::SocketCan::kMaxBatch);
