@@ -97,7 +97,9 @@ TEST(HeapHook, HeapGuardSeesAMalloc) {
   EXPECT_EQ(g.count(), 2u);
 }
 
+// The hook's own posix_memalign (under a sanitizer its allocator reports these as errors).
 TEST(HeapHook, RejectsBadAlignmentsAsTheCLibraryDoes) {
+  if (!heap_hook::c_allocations_hooked()) GTEST_SKIP() << "sanitizer build: ASan/TSan own malloc (heap_hook.hpp)";
   void* p = nullptr;
   EXPECT_EQ(p_posix_memalign(&p, 3, 16), EINVAL);  // not a power of two
   EXPECT_EQ(p_posix_memalign(&p, 2, 16), EINVAL);  // not a multiple of sizeof(void*)
