@@ -34,14 +34,15 @@
 #include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
 #include "app/config/vehicle_config.hpp"
+#include "app/compose/controller_factory.hpp"
 #include "app/faults/failing_controller.hpp"
 #include "app/faults/fault_plan.hpp"
 #include "app/faults/faulty_output.hpp"
 #include "app/faults/sample_faults.hpp"
-#include "app/flight/controller_factory.hpp"
 #include "app/omav_fc/can_bridge.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
 #include "app/omav_fc/report.hpp"
+#include "app/runtime/heap_hook.hpp"
 #include "app/runtime/signals.hpp"
 #include "app/telemetry/log_writer.hpp"
 #include "app/telemetry/tracking_metrics.hpp"
@@ -136,6 +137,7 @@ int self_test_monitors() {
     runtime::rt_monitor::attach_this_thread(&slot);
     auto* v = new std::vector<int>(10);
     delete v;
+    runtime::heap_hook::probe_c_allocation();  // malloc + free: counted as c_allocations
     static std::mutex mu;
     { std::lock_guard<std::mutex> g(mu); }
     runtime::rt_monitor::attach_this_thread(nullptr);
@@ -144,6 +146,7 @@ int self_test_monitors() {
   runtime::rt_monitor::disarm();
   nlohmann::json j{{"hooks_installed", runtime::rt_monitor::hooks_installed()},
                    {"allocations", slot.allocations.load()},
+                   {"c_allocations", slot.c_allocations.load()},
                    {"locks", slot.lock_calls.load()}};
   std::cout << j.dump() << "\n";
   return 0;

@@ -7,8 +7,8 @@
 
 #include "app/config/config_error.hpp"
 #include "app/config/scenario_config.hpp"
+#include "app/compose/controller_factory.hpp"
 #include "app/faults/fault_plan.hpp"
-#include "app/flight/controller_factory.hpp"
 #include "app/omav_sim/sim_runner.hpp"
 
 int main(int argc, char** argv) {

@@ -12,7 +12,7 @@
 #include "app/faults/failing_controller.hpp"
 #include "app/faults/faulty_output.hpp"
 #include "app/faults/sample_faults.hpp"
-#include "app/flight/controller_factory.hpp"
+#include "app/compose/controller_factory.hpp"
 #include "app/flight/flight_step.hpp"
 #include "app/runtime/rt_clock.hpp"
 #include "core/control/pd_controller.hpp"

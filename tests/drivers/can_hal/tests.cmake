@@ -3,6 +3,7 @@
 # can-utils candump, decode to the commanded rotor speeds and tilt angles, without loss.
 add_executable(can_hil ${CMAKE_CURRENT_LIST_DIR}/can_hil.cpp)
 target_link_libraries(can_hil PRIVATE omav_drivers omav_config omav_can_text)
+omav_test_warnings(can_hil)
 set(OMAV_HIL_SECONDS 5 CACHE STRING "Seconds of 200 Hz traffic in the CAN HIL test")
 add_test(NAME drivers_can_hil_a
          COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-run
@@ -33,7 +34,8 @@ set_tests_properties(drivers_can_hil_a_flood PROPERTIES LABELS "hil" TIMEOUT 240
 
 # omav_fc's --hal can glue (app/omav_fc/can_bridge.cpp is part of the omav_fc executable, so
 # it is compiled into this test too): state time base, heap-free state path, clock, errors.
-omav_add_gtest(${CMAKE_CURRENT_LIST_DIR}/fc_can_bridge_check.cpp omav_drivers omav_runtime)
+omav_add_gtest(${CMAKE_CURRENT_LIST_DIR}/fc_can_bridge_check.cpp omav_drivers omav_runtime omav_config omav_flight
+               omav_telemetry omav_sim_hal)
 target_sources(drivers_can_hal_fc_can_bridge_check PRIVATE ${PROJECT_SOURCE_DIR}/app/omav_fc/can_bridge.cpp)
 
 # `omav_fc --hal can` without the interface: a clear error and a non-zero exit (runs anywhere,

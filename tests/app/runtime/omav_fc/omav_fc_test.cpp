@@ -189,6 +189,8 @@ TEST(OmavFc, MonitorsCountAllocationsAndLocksOfAMonitoredThread) {
   const json j = json::parse(r.output);
   EXPECT_TRUE(j["hooks_installed"].get<bool>());
   EXPECT_GE(j["allocations"].get<int>(), 1);
+  // The probe's malloc (issue 15 item 7: a malloc in a real-time loop must not pass unseen).
+  EXPECT_GE(j["c_allocations"].get<int>(), 1);
   EXPECT_GE(j["locks"].get<int>(), 1);
 }
 
@@ -555,7 +557,9 @@ TEST(OmavFc, MemoryAfterArmingDoesNotDependOnTheDuration) {
     std::vector<const char*> keys{"VmRSS", "VmHWM", "VmLck"};
     if (no_rt) keys.back() = "VmData";
     for (const char* k : keys) EXPECT_LE(std::abs(a.at(k) - b.at(k)), kTolKb) << k << (no_rt ? " (--no-rt)" : "");
-    if (!no_rt) EXPECT_GT(a.at("VmLck"), 0) << "memory locked (mlockall), so VmLck measures something";
+    if (!no_rt) {
+      EXPECT_GT(a.at("VmLck"), 0) << "memory locked (mlockall), so VmLck measures something";
+    }
   }
 }
 
