@@ -99,12 +99,26 @@ void fuzz_roundtrip(const std::uint8_t* d, std::size_t n) {
   }
   (void)same;
   // Mutated replay: the remaining bytes flip bits, drop, repeat or truncate frames of this
-  // valid transfer; the reassembler must never crash and never return a corrupt payload
-  // without its CRC catching it (a flipped payload bit must not decode to the original).
+  // valid transfer. Asserted: the reassembler never crashes and never returns more than the
+  // type's payload; a replay with nothing changed completes exactly once with the original
+  // payload; one with repeated frames at most once (a duplicate is never delivered twice)
+  // and never with a corrupted payload; and a single-bit flip in a payload byte of a multi-frame transfer is
+  // caught by its CRC (CRC-16-CCITT detects every single-bit error): if such a replay
+  // completes at all, it returns the original payload (the flip hit a byte beyond the
+  // frame's length), never a corrupted one. Single-frame transfers carry no CRC, so a flip
+  // there may legitimately decode to a different payload.
   dc::Reassembler rx2;
   const std::size_t used = static_cast<std::size_t>(2 * m.n);
   const std::uint8_t* mut = d + used;
   std::size_t nm = n > used ? n - used : 0;
+  int flips = 0, damaging = 0, repeats = 0, completed = 0;
+  bool corrupt = false;
+  auto take = [&](const dc::CanFrame& f) {
+    if (!rx2.accept(f, 2, t)) return;
+    ++completed;
+    if (t.length > t.type->max_payload_bytes) std::abort();
+    if (t.length != k || std::memcmp(t.payload, buf, k) != 0) corrupt = true;
+  };
   for (std::size_t i = 0; i < nf; ++i) {
     dc::CanFrame f = fr[i];
     if (nm >= 2) {
@@ -113,14 +127,29 @@ void fuzz_roundtrip(const std::uint8_t* d, std::size_t n) {
       nm -= 2;
       switch (op % 5) {
         case 0: break;
-        case 1: f.data[arg % 8] = static_cast<std::uint8_t>(f.data[arg % 8] ^ (1u << (arg % 8))); break;
-        case 2: continue;  // drop
-        case 3: f.dlc = static_cast<std::uint8_t>(arg % 9); break;
-        case 4: (void)rx2.accept(f, 2, t); break;  // repeat
+        case 1: {
+          const std::size_t byte = arg % 8u;
+          f.data[byte] = static_cast<std::uint8_t>(f.data[byte] ^ (1u << ((arg >> 3) % 8u)));
+          if (byte + 1 < f.dlc) ++flips;  // a payload (or CRC) byte, not the tail byte
+          else ++damaging;
+          break;
+        }
+        case 2: ++damaging; continue;  // drop
+        case 3:
+          f.dlc = static_cast<std::uint8_t>(arg % 9);
+          ++damaging;
+          break;
+        case 4:  // repeat
+          ++repeats;
+          take(f);
+          break;
       }
     }
-    (void)rx2.accept(f, 2, t);
+    take(f);
   }
+  if (flips == 0 && damaging == 0 && repeats == 0 && (completed != 1 || corrupt)) std::abort();
+  if (flips == 0 && damaging == 0 && (completed > 1 || corrupt)) std::abort();
+  if (nf > 1 && flips == 1 && damaging == 0 && corrupt) std::abort();
 }
 
 }  // namespace

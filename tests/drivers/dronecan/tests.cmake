@@ -5,6 +5,9 @@ find_program(OMAV_CLANGXX NAMES clang++-14 clang++)
 set(OMAV_FUZZ_SECONDS 20 CACHE STRING "Seconds ctest runs the DroneCAN fuzzer")
 if(OMAV_CLANGXX)
   file(GLOB _dc_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/drivers/dronecan/*.cpp)
+  # The headers too: a change to one must rebuild the fuzzer (it is built outside CMake's
+  # dependency scanning).
+  file(GLOB _dc_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/drivers/dronecan/*.hpp)
   set(_fuzz_src ${CMAKE_CURRENT_LIST_DIR}/fuzz_dronecan.cpp)
   set(_fuzz_bin ${PROJECT_BINARY_DIR}/fuzz/fuzz_dronecan)
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
@@ -13,7 +16,7 @@ if(OMAV_CLANGXX)
     COMMAND ${OMAV_CLANGXX} -std=c++17 -O1 -g -fno-omit-frame-pointer
             -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
             -I${PROJECT_SOURCE_DIR} ${_fuzz_src} ${_dc_srcs} -o ${_fuzz_bin}
-    DEPENDS ${_fuzz_src} ${_dc_srcs}
+    DEPENDS ${_fuzz_src} ${_dc_srcs} ${_dc_hdrs}
     COMMENT "Building libFuzzer target fuzz_dronecan with clang"
     VERBATIM)
   add_custom_target(fuzz_dronecan ALL DEPENDS ${_fuzz_bin})
