@@ -43,10 +43,23 @@ int main(int argc, char** argv) {
     config::YamlNode root = config::YamlNode::load_file(config_file);
     for (const auto& o : overrides) root.set_override(o);
     simrun::SimRun run = simrun::run_simulation(root, opt);
-    std::filesystem::create_directories(out_dir);
-    run.log.write_csv(out_dir + "/log.csv", run.n_units, run.n_rotors);
-    telemetry::write_metrics_json(run.metrics, out_dir + "/metrics.json");
     std::cout << telemetry::format_table(run.metrics);
+    // Every output is attempted and each failure reported; the run fails if any is missing.
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) std::cerr << "omav_sim: cannot create " << out_dir << ": " << ec.message() << "\n";
+    bool ok = true;
+    auto attempt = [&](const std::string& path, auto&& write) {
+      try {
+        write(path);
+      } catch (const std::exception& e) {
+        std::cerr << "omav_sim: cannot write " << path << ": " << e.what() << "\n";
+        ok = false;
+      }
+    };
+    attempt(out_dir + "/log.csv", [&](const std::string& p) { run.log.write_csv(p, run.n_units, run.n_rotors); });
+    attempt(out_dir + "/metrics.json", [&](const std::string& p) { telemetry::write_metrics_json(run.metrics, p); });
+    if (!ok) return 2;
     std::cout << "wrote " << out_dir << "/log.csv and " << out_dir << "/metrics.json\n";
   } catch (const config::ConfigError& e) {
     std::cerr << "omav_sim: configuration error: " << e.what() << "\n";

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "app/faults/fault_plan.hpp"
@@ -228,6 +229,20 @@ TEST(OmavSimCli, WritesMetricsAndLog) {
   f = std::fopen((out + "/log.csv").c_str(), "r");
   ASSERT_NE(f, nullptr);
   std::fclose(f);
+}
+
+// Issue 15: a failed output is reported, the other outputs are still attempted, exit != 0.
+// /dev/full accepts the open and fails the write; a directory in place of log.csv fails the
+// open; metrics.json (a normal file) must still be written in the second case.
+TEST(OmavSimCli, UnwritableOutputsAreEachReportedAndTheOthersWritten) {
+  const std::string out = std::string(OMAV_BINARY_DIR) + "/test_out_cli_unwritable";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out + "/log.csv");  // a directory where the file goes
+  std::string o;
+  EXPECT_EQ(run_cli("--config " + kConfig + " --controller pd --scenario hover --duration 0.5 --out " + out, o), 2);
+  EXPECT_NE(o.find("cannot write " + out + "/log.csv"), std::string::npos) << o;
+  EXPECT_TRUE(std::filesystem::is_regular_file(out + "/metrics.json")) << "the other output is still written";
+  EXPECT_GT(std::filesystem::file_size(out + "/metrics.json"), 100u);
 }
 
 TEST(OmavSimCli, UnknownFlagFails) {

@@ -619,6 +619,17 @@ TEST(OmavFc, AnUnwritableOutIsReportedAndDoesNotShortenTheFlight) {
   EXPECT_GE(took, 3.0);
 }
 
+// Issue 15: --duration must be a finite number of seconds in (0, 1e6]; each refusal is a
+// clear message and exit 2, before anything starts.
+TEST(OmavFc, BadDurationsAreRefusedWithAClearMessage) {
+  for (const char* d : {"inf", "nan", "0", "-1", "1e12"}) {
+    const ProcResult r = run({kFc, "--hal", "sim", "--config", kConfig, "--duration", d});
+    EXPECT_EQ(r.exit_code, 2) << d << ": " << r.output;
+    EXPECT_NE(r.output.find("--duration"), std::string::npos) << d << ": " << r.output;
+    EXPECT_EQ(r.output.find("armed"), std::string::npos) << d << ": nothing may start";
+  }
+}
+
 // Without privileges (uid nobody, RLIMIT_RTPRIO 0) SCHED_FIFO is refused: a clear warning,
 // the threads run SCHED_OTHER, and the vehicle still flies.
 TEST(OmavFc, WithoutPrivilegesWarnsAndFallsBackToSchedOther) {
