@@ -40,8 +40,10 @@ function(omav_add_gtest src)
   target_compile_definitions(${_name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               OMAV_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(DEFINED OMAV_TEST_RESOURCE_LOCK_${_name})
+    # RUN_SERIAL too: these cases measure real-time tracking against omav_sim, so no other
+    # test (the 20 s fuzzer, the lock-step simulations) may load the CPUs meanwhile.
     gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit"
-                         RESOURCE_LOCK ${OMAV_TEST_RESOURCE_LOCK_${_name}})
+                         RESOURCE_LOCK ${OMAV_TEST_RESOURCE_LOCK_${_name}} RUN_SERIAL TRUE)
   else()
     gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
   endif()
