@@ -100,11 +100,15 @@ void FlightStep::observe(std::int64_t now_ns, const hal::StateMeasurement& m) no
   }
 }
 
+Disturbance FlightStep::d_hat() const noexcept {
+  return (parts_.observer != nullptr && observer_ready_) ? parts_.observer->estimate() : Disturbance{};
+}
+
 StateEstimate FlightStep::estimate() const noexcept {
   StateEstimate e;
   e.m = gated_;
   e.has_state = have_gated_;
-  e.d_hat = (parts_.observer != nullptr && observer_ready_) ? parts_.observer->estimate() : Disturbance{};
+  e.d_hat = d_hat();
   e.flying = flying_;
   e.takeoff_ns = takeoff_ns_;
   e.flight = flight_;
@@ -153,7 +157,7 @@ AllocationTickResult FlightStep::output(ControlSource src, std::int64_t now_ns, 
       ci.x = have_gated_ ? gated_.x : raw_.x;
       ci.x.q_WB.normalize();
       ci.w_applied = last_w_cmd_;
-      ci.d_hat = estimate().d_hat;
+      ci.d_hat = d_hat();
       ci.ref = parts_.reference;
       WrenchTrajectory pd;
       parts_.pd->compute(ci, pd);
@@ -172,9 +176,7 @@ AllocationTickResult FlightStep::output(ControlSource src, std::int64_t now_ns, 
   return alloc_task_.step(now_ns, t_flight, traj_in_.traj, false);
 }
 
-void FlightStep::fill_log(std::int64_t now_ns, double t_flight, const AllocationTickResult& r,
-                          LogSample& s) const noexcept {
-  (void)now_ns;
+void FlightStep::fill_log(double t_flight, const AllocationTickResult& r, LogSample& s) const noexcept {
   s.t_s = t_flight;
   const ReferencePoint rp = parts_.reference->evaluate(t_flight);
   s.p_ref_W_m = rp.p_W_m;
@@ -188,7 +190,7 @@ void FlightStep::fill_log(std::int64_t now_ns, double t_flight, const Allocation
   s.w_B_rad_s = x.w_B_rad_s;
   s.wrench_cmd = r.w_cmd.stacked();
   s.wrench_rate_cmd = r.wdot_applied;
-  s.disturbance_hat = stacked(estimate().d_hat);
+  s.disturbance_hat = stacked(d_hat());
   s.rotor_speed_rad_s = r.cmd.rotor_speed_rad_s;
   s.tilt_cmd_rad = r.cmd.tilt_rad;
   s.tilt_rate_eq8_rad_s = r.alloc.tilt_rate_rad_s;
@@ -235,7 +237,7 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   if (!command_is_finite(guarded_.last_sent())) ++st_.nan_commands_to_hal;
 
   if (flying_ && t_flight >= 0.0) {  // log.csv starts at take-off
-    fill_log(now_ns, t_flight, r, out.log);
+    fill_log(t_flight, r, out.log);
     out.log_valid = true;
   }
 

@@ -130,7 +130,8 @@ class FlightStep {
   void take_off(std::int64_t now_ns) noexcept;
   std::int32_t control_bad_streak(std::int64_t now_ns) const noexcept;
   AllocationTickResult output(ControlSource src, std::int64_t now_ns, double t_flight) noexcept;
-  void fill_log(std::int64_t now_ns, double t_flight, const AllocationTickResult& r, LogSample& s) const noexcept;
+  void fill_log(double t_flight, const AllocationTickResult& r, LogSample& s) const noexcept;
+  Disturbance d_hat() const noexcept;  // the observer's estimate (zero before take-off / without one)
 
   FlightStepParams p_;
   FlightParts parts_;
