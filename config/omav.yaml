@@ -121,11 +121,13 @@ runtime:
   # SCHED_FIFO priority 1..99, cpu -1 = no affinity, phase_us = release offset within the
   # period: the plant steps (and samples) at 0; the allocation reads the sample at +0.3 ms,
   # gates it through the EKF and forwards it; the NMPC plans from it at +0.5 ms (from the
-  # sample's time, so the plan is not late), and the next allocation tick applies the plan.
+  # sample's time, so the plan is not late) and hands the plan over after its feedback;
+  # the allocation's second stage (output_phase_us, optional: without it the allocation
+  # applies a plan at its next tick, +5 ms) writes the command made with it at +1.1 ms.
   # Threads sharing a CPU never wake at the same instant.
   threads:
     nmpc:       {fifo: true, priority: 79, cpu: 1, prefault_stack_kib: 512, phase_us: 500}
-    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 300}
+    allocation: {fifo: true, priority: 80, cpu: 0, prefault_stack_kib: 256, phase_us: 300, output_phase_us: 1100}
     sim:        {fifo: true, priority: 81, cpu: 0, prefault_stack_kib: 256, phase_us: 0}  # with alloc
   failsafe:
     stale_state_periods: 3               # state older than 3 NMPC periods (30 ms) is stale

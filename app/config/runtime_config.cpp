@@ -38,6 +38,18 @@ runtime::RuntimeParams parse_runtime(const YamlNode& root) {
   const YamlNode threads = r.child("threads");
   p.nmpc = parse_thread(threads, "nmpc");
   p.allocation = parse_thread(threads, "allocation");
+  {
+    // Optional second stage of the allocation thread: the HAL write after the NMPC's feedback.
+    const YamlNode a = threads.child("allocation");
+    if (a.has("output_phase_us")) {
+      p.allocation.output_phase_ns = static_cast<std::int64_t>(a.integer("output_phase_us", 0, 1000000)) * 1000;
+      const double period_us = 1e6 / p.allocation_rate_hz;
+      if (p.allocation.output_phase_ns <= p.allocation.phase_ns ||
+          static_cast<double>(p.allocation.output_phase_ns) * 1e-3 >= period_us)
+        a.fail("output_phase_us", "greater than phase_us (" + std::to_string(p.allocation.phase_ns / 1000) +
+                                      ") and less than the allocation period (" + std::to_string(period_us) + " us)");
+    }
+  }
   p.sim = parse_thread(threads, "sim");
   const double periods_s[3] = {1.0 / p.nmpc_rate_hz, 1.0 / p.allocation_rate_hz, 1.0 / p.sim_rate_hz};
   const char* names[3] = {"nmpc", "allocation", "sim"};
@@ -64,10 +76,12 @@ KeyField runtime_keys() {
   using namespace keys;
   const KeySchema thread = mapping({value("fifo"), value("priority"), value("cpu"),
                                     value("prefault_stack_kib"), value("phase_us")});
+  const KeySchema allocation = mapping({value("fifo"), value("priority"), value("cpu"), value("prefault_stack_kib"),
+                                        value("phase_us"), value("output_phase_us")});
   return key("runtime",
              mapping({value("nmpc_rate_hz"), value("allocation_rate_hz"), value("sim_rate_hz"),
                       value("status_rate_hz"), value("lock_memory"),
-                      key("threads", mapping({key("nmpc", thread), key("allocation", thread), key("sim", thread)})),
+                      key("threads", mapping({key("nmpc", thread), key("allocation", allocation), key("sim", thread)})),
                       key("failsafe", mapping({value("stale_state_periods"), value("nmpc_bad_cycles"),
                                                value("actuator_error_cycles"), value("actuator_disarm_cycles"),
                                                value("hold_timeout_s"), value("recovery_cycles")}))}));

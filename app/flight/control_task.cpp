@@ -64,10 +64,18 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
     ++n_.unusable_outputs;
   }
   if (r.status != ControllerStatus::kOk) ++n_.controller_errors;
-
-  ctrl_->prepare(t_s + p_.period_s);
-  r.prepare_s = hal::ns_to_s((stopwatch_ ? stopwatch_->now_ns() : 0) - t1);
+  r.planned = usable;
+  prepare_t_s_ = t_s + p_.period_s;
+  prepare_pending_ = true;
   return r;
+}
+
+double ControlTask::prepare() noexcept {
+  if (!prepare_pending_) return 0.0;
+  prepare_pending_ = false;
+  const std::int64_t t0 = stopwatch_ ? stopwatch_->now_ns() : 0;
+  ctrl_->prepare(prepare_t_s_);
+  return hal::ns_to_s((stopwatch_ ? stopwatch_->now_ns() : 0) - t0);
 }
 
 }  // namespace omav::flight

@@ -1,8 +1,8 @@
 #pragma once
 // The 100 Hz control step inside FlightStep::control(): read the newest accepted state
 // sample, refuse it if invalid, non-finite, stale or future-stamped (app/flight/state_age.hpp),
-// run the wrench controller (feedback), hand out the wrench trajectory, then prepare the
-// next step. Controllers see flight time: (stamp − time origin). No clock of its own: the
+// run the wrench controller (feedback) and hand out the wrench trajectory (step()); then,
+// off the latency path, prepare the next step (prepare(): RTI preparation phase). Controllers see flight time: (stamp − time origin). No clock of its own: the
 // compute time is measured with an injected stopwatch. noexcept, never blocks or allocates.
 #include <cstdint>
 
@@ -23,7 +23,7 @@ struct ControlTickResult {
   ControllerStatus status{ControllerStatus::kOk};
   bool state_ok{false};           // a fresh, valid, finite sample was used
   double compute_s{0.0};          // feedback (compute) time by the stopwatch (0 without)
-  double prepare_s{0.0};          // prepare time by the stopwatch
+  bool planned{false};            // a new trajectory was handed out (from last_state())
 };
 
 struct ControlTaskCounters {
@@ -46,6 +46,9 @@ class ControlTask {
   /// trajectory starts at the stamp of the state sample it was computed from (flight time:
   /// stamp − time origin).
   ControlTickResult step(std::int64_t now_ns, const Disturbance& d_hat, WrenchTrajectory& traj) noexcept;
+  /// The controller's preparation for the next step (after a step() that ran the controller;
+  /// otherwise nothing). Returns its time by the stopwatch (0 without).
+  double prepare() noexcept;
 
   /// Swap the controller (failsafe to PD). The new controller is reset on the next step.
   void set_controller(WrenchController& c) noexcept {
@@ -68,6 +71,8 @@ class ControlTask {
   ControlTaskCounters n_;
   hal::StateMeasurement last_;
   bool needs_reset_{true};
+  double prepare_t_s_{0.0};
+  bool prepare_pending_{false};
 };
 
 /// True if every number in the sample is finite and the quaternion is (close to) unit.

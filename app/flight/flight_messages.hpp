@@ -32,6 +32,7 @@ struct TrajectoryMsg {
   std::uint64_t tick{0};        // control ticks so far
   std::int64_t published_ns{0}; // runtime time of the control tick
   std::uint32_t flight{0};      // the take-off it belongs to (0: none yet)
+  std::int64_t x0_stamp_ns{-1}; // runtime stamp of the state sample `traj` was planned from
 };
 
 /// The allocation half's view, one snapshot per allocation tick.

@@ -201,7 +201,8 @@ void FlightStep::fill_log(double t_flight, const AllocationTickResult& r, LogSam
 }
 
 AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput& in) noexcept {
-  if (in.sample != nullptr) observe(now_ns, *in.sample);
+  const std::int64_t read_ns = in.read_ns == INT64_MIN ? now_ns : in.read_ns;
+  if (in.sample != nullptr) observe(read_ns, *in.sample);
   if (in.trajectory != nullptr) {
     traj_in_ = *in.trajectory;
     have_traj_ = true;
@@ -212,7 +213,7 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   fi.command = in.command;
   fi.shutdown = in.shutdown;
   fi.state_received = have_raw_;
-  fi.state_age = have_gated_ ? classify_age(now_ns, gated_.stamp_ns, age_) : SampleAge::kStale;
+  fi.state_age = have_gated_ ? classify_age(read_ns, gated_.stamp_ns, age_) : SampleAge::kStale;
   fi.state_valid = have_raw_ && raw_ok_;
   fi.nmpc_bad_streak = control_bad_streak(now_ns);
   fi.actuator_error_streak = guarded_.error_streak();
@@ -231,6 +232,11 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
 
   out.tick = output(out.source, now_ns, t_flight);
   const AllocationTickResult& r = out.tick;
+  if (out.source == ControlSource::kNmpc && have_traj_ && traj_in_.flight == flight_ && traj_in_.traj.valid &&
+      traj_in_.x0_stamp_ns >= 0 && traj_in_.x0_stamp_ns != applied_x0_stamp_ns_) {
+    applied_x0_stamp_ns_ = traj_in_.x0_stamp_ns;
+    out.plan_x0_stamp_ns = traj_in_.x0_stamp_ns;
+  }
   // The EKF predicts with the wrench the allocation achieves from now on (observe()).
   if (r.alloc.wrench_achieved.stacked().allFinite()) ekf_wrench_ = r.alloc.wrench_achieved;
   last_w_cmd_ = r.w_cmd;
@@ -280,6 +286,7 @@ ControlOutput FlightStep::control(std::int64_t now_ns, const StateEstimate& est,
       control_.set_time_origin(est.takeoff_ns);
       ctrl_traj_ = WrenchTrajectory{};
       ctrl_streak_ = 0;
+      ctrl_x0_stamp_ns_ = -1;
     }
     est_input_.set(est);
     out.tick = control_.step(now_ns, est.d_hat, ctrl_traj_);
@@ -296,6 +303,8 @@ ControlOutput FlightStep::control(std::int64_t now_ns, const StateEstimate& est,
     out.msg.status = s;
     out.msg.published_ns = now_ns;
     out.msg.flight = ctrl_flight_;
+    if (out.tick.planned) ctrl_x0_stamp_ns_ = control_.last_state().stamp_ns;
+    out.msg.x0_stamp_ns = ctrl_x0_stamp_ns_;
     cst_.last_status = s;
   }
   out.msg.bad_streak = ctrl_streak_;

@@ -11,8 +11,9 @@
 //                            hover hold, idle, zero), allocation (eq. 6-8), guarded HAL
 //                            write, EKF input, status snapshot, one log sample
 //   control half (100 Hz; one thread, may differ from the allocation's):
-//     control(now, estimate) the wrench controller (NMPC eq. 9-15) on the newest accepted
-//                            sample → TrajectoryMsg
+//     control(now, estimate) the wrench controller's feedback (NMPC eq. 9-15) on the newest
+//                            accepted sample → TrajectoryMsg (hand it over, then:)
+//     prepare_control()      the controller's preparation for the next tick
 // The halves share no mutable state: they talk only through StateEstimate and TrajectoryMsg
 // (app/flight/flight_messages.hpp), so omav_fc passes those through triple buffers.
 // Take-off is decided in allocate(), on the first tick the failsafe machine hands control to
@@ -64,12 +65,19 @@ struct AllocationInput {
   const TrajectoryMsg* trajectory{nullptr};      // newest from the control half (null: none new)
   Command command{Command::kNone};               // operator command, consumed this tick
   bool shutdown{false};                          // SIGINT/SIGTERM
+  // When the inputs were read (the shell's clock after the HAL read), for the age rule: a
+  // tick that runs late must not find a sample stamped after its scheduled `now` "in the
+  // future". INT64_MIN: at `now` (lock-step).
+  std::int64_t read_ns{INT64_MIN};
 };
 
 struct AllocationOutput {
   AllocationTickResult tick;     // command written, wrench, applied ẇ, allocation result
   ControlSource source{ControlSource::kZero};
   bool took_off{false};          // this tick was the take-off (status.takeoff_ns)
+  // First tick applying a new NMPC plan: the stamp of the sample it was planned from (the
+  // shell measures sample-to-actuation latency from it); -1 otherwise.
+  std::int64_t plan_x0_stamp_ns{-1};
   bool log_valid{false};         // flying: `log` is this tick's log.csv row
   LogSample log;
   AllocationStatus status;
@@ -93,15 +101,19 @@ class FlightStep {
   FlightStep(const FlightStepParams& p, const FlightParts& parts) noexcept;
 
   // ---- allocation half --------------------------------------------------------------------
-  /// A state sample read from the HAL (repeats of the same seq are ignored).
-  void observe(std::int64_t now_ns, const hal::StateMeasurement& sample) noexcept;
+  /// A state sample read from the HAL at read_ns (repeats of the same seq are ignored).
+  void observe(std::int64_t read_ns, const hal::StateMeasurement& sample) noexcept;
   /// What the control half flies on (after this tick's observe()).
   StateEstimate estimate() const noexcept;
   /// One allocation tick (observes in.sample first if given).
   AllocationOutput allocate(std::int64_t now_ns, const AllocationInput& in) noexcept;
 
   // ---- control half -------------------------------------------------------------------------
+  /// The controller's feedback on the newest accepted sample: the plan, ready to hand over.
   ControlOutput control(std::int64_t now_ns, const StateEstimate& est, const ControlTiming& timing = {}) noexcept;
+  /// After control() and the hand-over of its plan: the controller prepares the next step
+  /// (RTI preparation, off the sample-to-actuation path). Returns its stopwatch time (s).
+  double prepare_control() noexcept { return control_.prepare(); }
 
   const FlightStepParams& params() const noexcept { return p_; }
   const StateAgeRule& age_rule() const noexcept { return age_; }
@@ -166,6 +178,8 @@ class FlightStep {
   WrenchTrajectory ctrl_traj_;
   std::uint32_t ctrl_flight_{0};
   std::int32_t ctrl_streak_{0};
+  std::int64_t ctrl_x0_stamp_ns_{-1};
+  std::int64_t applied_x0_stamp_ns_{-1};  // allocation half: newest plan applied
   ControlStatus cst_;
 };
 

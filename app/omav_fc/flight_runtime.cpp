@@ -57,7 +57,12 @@ void FlightRuntime::thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p
   runtime::PeriodicLoop loop(ti.health, clock_);
   switch (which) {
     case 0: loop.run(stop_, [this](const runtime::Tick& t) noexcept { sim_tick(t); }, start); break;
-    case 1: loop.run(stop_, [this](const runtime::Tick& t) noexcept { alloc_tick(t); }, start); break;
+    case 1:
+      // Two stages: observe the sample (phase_us), output with the newest plan (output_phase_us).
+      loop.run(stop_, [this](const runtime::Tick& t) noexcept { alloc_observe_tick(t); }, start,
+               s_.rt.allocation_output_offset_ns(),
+               [this](const runtime::Tick& t) noexcept { alloc_output_tick(t); });
+      break;
     default: loop.run(stop_, [this](const runtime::Tick& t) noexcept { nmpc_tick(t); }, start); break;
   }
   runtime::rt_monitor::attach_this_thread(nullptr);
@@ -120,30 +125,60 @@ void FlightRuntime::sim_tick(const runtime::Tick& t) noexcept {
 }
 
 // ---- NMPC thread (100 Hz): the flight step's control half ---------------------------------
+// `now` is the instant the tick reads its input (not its scheduled release: a late wake-up
+// must not make a fresh sample look stamped in the future). The plan is handed over right
+// after the feedback; the preparation for the next tick runs after that, off the
+// sample-to-actuation path.
 void FlightRuntime::nmpc_tick(const runtime::Tick& t) noexcept {
   est_.update();
   flight::ControlTiming timing;
   timing.missed = t.index > 0 && t.index - nmpc_last_index_ > 1;
   timing.deadline_ns = t.release_ns + nmpc.health.period_ns;
   nmpc_last_index_ = t.index;
-  const flight::ControlOutput out = step_.control(time_.runtime_from_monotonic(t.release_ns), est_.front(), timing);
+  const flight::ControlOutput out = step_.control(time_.runtime_from_monotonic(clock_.now_ns()), est_.front(), timing);
   traj_.write(out.msg);
+  step_.prepare_control();
   control_status_.write(out.status);
 }
 
 // ---- allocation/output thread (200 Hz): the flight step's allocation half ----------------
-void FlightRuntime::alloc_tick(const runtime::Tick& t) noexcept {
-  const std::int64_t now = time_.runtime_from_monotonic(t.release_ns);
-  hal::StateMeasurement m;
+// Stage 1 (phase_us, just after the state sample): observe it (gating, EKF) and hand the
+// estimate to the NMPC. Stage 2 (output_phase_us, after the NMPC's feedback): the allocation
+// tick with the newest plan and the HAL write. Without output_phase_us both run at once.
+bool FlightRuntime::read_sample(hal::StateMeasurement& m) noexcept {
   const bool have = s_.state_input->read_latest(m);
-  if (have && s_.sample_faults) s_.sample_faults->apply(flying_, hal::flight_time_s(now, takeoff_ns_), m);
+  if (have && s_.sample_faults) s_.sample_faults->apply(flying_, hal::flight_time_s(now_rt(), takeoff_ns_), m);
+  return have;
+}
+
+void FlightRuntime::alloc_observe_tick(const runtime::Tick& t) noexcept {
+  if (s_.rt.allocation_output_offset_ns() < 0) {
+    alloc_output_tick(t);
+    return;
+  }
+  hal::StateMeasurement m;
+  if (read_sample(m)) {
+    step_.observe(now_rt(), m);  // the clock read after the sample: never before its stamp
+    est_.write(step_.estimate());
+  }
+}
+
+void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
+  hal::StateMeasurement m;
+  const bool have = read_sample(m);  // a sample newer than stage 1's (repeats are ignored)
+  // The tick's time is its scheduled release (the log's grid, the plan evaluated on it);
+  // the age rule uses the clock read after the HAL read (a late wake-up is not "the future").
+  const std::int64_t now = time_.runtime_from_monotonic(t.release_ns);
 
   flight::AllocationInput in;
   in.sample = have ? &m : nullptr;
+  in.read_ns = now_rt();
   in.trajectory = traj_.read(traj_in_) ? &traj_in_ : nullptr;
   in.command = static_cast<flight::Command>(cmd_.exchange(0, std::memory_order_acq_rel));
   in.shutdown = runtime::shutdown_requested();
   flight::AllocationOutput out = step_.allocate(now, in);
+  if (out.plan_x0_stamp_ns >= 0)  // the HAL write above used a plan from this sample
+    sample_to_actuation.record(hal::saturating_sub(now_rt(), out.plan_x0_stamp_ns));
 
   if (out.took_off) {
     takeoff_ns_ = out.status.takeoff_ns;

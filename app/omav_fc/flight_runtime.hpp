@@ -9,7 +9,10 @@
 //   allocation → NMPC       StateEstimate      (the newest accepted sample, Δf̂, Δτ̂, take-off)
 //   NMPC → allocation       TrajectoryMsg      (wrench trajectory, solver health)
 //   allocation → telemetry  AllocationStatus   NMPC → telemetry  ControlStatus
-// Phases (runtime.*.phase_ns): plant 0, NMPC +0.2 ms, allocation +1.5 ms.
+// Phases (runtime.threads.*.phase_us in config/omav.yaml): plant 0; allocation stage 1
+// (observe the sample, hand the estimate over) +0.3 ms; NMPC feedback +0.5 ms, plan handed
+// over at once, preparation after it; allocation stage 2 (allocate with the newest plan,
+// HAL write) at output_phase_us +1.1 ms: a sample reaches the actuators ~1.1 ms later.
 //
 // Lifecycle (as ros2_control): the constructor and start() configure (everything is
 // allocated, threads created, RT attributes applied, stacks pre-faulted, loops warmed up
@@ -81,11 +84,17 @@ class FlightRuntime {
   const hal::ActuatorCommand& last_sent() const noexcept { return step_.last_sent(); }
 
   ThreadInfo nmpc, alloc, simt;
+  /// Sample stamp → HAL write of the first command computed from a plan made from that
+  /// sample (allocation thread writes, telemetry reads).
+  runtime::LatencyHistogram sample_to_actuation;
 
  private:
   void thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p, int which);
   void nmpc_tick(const runtime::Tick& t) noexcept;
-  void alloc_tick(const runtime::Tick& t) noexcept;
+  void alloc_observe_tick(const runtime::Tick& t) noexcept;
+  void alloc_output_tick(const runtime::Tick& t) noexcept;
+  bool read_sample(hal::StateMeasurement& m) noexcept;
+  std::int64_t now_rt() const noexcept { return time_.runtime_from_monotonic(clock_.now_ns()); }
   void sim_tick(const runtime::Tick& t) noexcept;
 
   FlightSetup s_;

@@ -157,6 +157,12 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, const flight::FlightStat
     };
   }
   j["threads"] = th;
+  {
+    // Sample stamp → HAL write of the first command from a plan made from that sample.
+    runtime::HistogramSnapshot h;
+    rt.sample_to_actuation.snapshot(h);
+    j["sample_to_actuation_us"] = quantiles(h);
+  }
   j["monitor"] = {{"hooks_installed", runtime::rt_monitor::hooks_installed()},
                   {"allocations_after_arm_all_threads", runtime::rt_monitor::allocations_since_arm()},
                   {"locks_after_arm_all_threads", runtime::rt_monitor::locks_since_arm()}};

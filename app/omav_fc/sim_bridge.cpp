@@ -33,7 +33,7 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
       offset_ns_ = to;
     } else if (t_ns >= next_paused_ns_) {  // frozen world: fresh samples of the initial state
       next_paused_ns_ = t_ns + state_period_ns_;
-      hal::StateMeasurement m = plant_.measure();
+      hal::StateMeasurement m = plant_.measure_exact();  // as omav_sim's pre-flight sample
       m.stamp_ns = t_ns;
       meas_.write(m);
       samples_.fetch_add(1, std::memory_order_relaxed);
@@ -48,11 +48,11 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
     while (runtime::monotonic_ns() < until) {
     }
   }
+  // The world up to wall-clock time t_ns, in omav_sim's order: at each physics instant the
+  // sample due then (plant time 0, one state period, ...), then the step with the newest
+  // command. With the same seed the noise and gust sequences are omav_sim's.
   hal::ActuatorCommand cmd;
-  while (released_ && plant_.time_ns() + offset_ns_ < t_ns) {
-    if (cmd_.read(cmd)) plant_.set_command(cmd);
-    plant_.step();
-    steps_.fetch_add(1, std::memory_order_relaxed);
+  while (released_) {
     if (plant_.time_ns() >= next_sample_ns_) {
       next_sample_ns_ += state_period_ns_;
       hal::StateMeasurement m = plant_.measure();
@@ -60,6 +60,10 @@ void SimWorld::advance_to_rt(std::int64_t t_ns) noexcept {
       meas_.write(m);
       samples_.fetch_add(1, std::memory_order_relaxed);
     }
+    if (plant_.time_ns() + offset_ns_ >= t_ns) break;
+    if (cmd_.read(cmd)) plant_.set_command(cmd);
+    plant_.step();
+    steps_.fetch_add(1, std::memory_order_relaxed);
   }
   flight::PlantTruth& tr = truth_.back();
   tr.t_s = plant_.time_s();

@@ -142,8 +142,9 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
         const flight::ControlOutput co = step.control(now, step.estimate());
         msg = co.msg;
         msg_new = true;
+        const double prepare_s = step.prepare_control();
         if (co.msg.flight != 0) {
-          const double ms = 1e3 * (co.tick.compute_s + co.tick.prepare_s);
+          const double ms = 1e3 * (co.tick.compute_s + prepare_s);
           if (compute_ms.size() < compute_ms.capacity()) compute_ms.push_back(ms);
           if (ms > opt.deadline_ms) ++deadline_misses;
         }

@@ -39,6 +39,16 @@ class PeriodicLoop {
   /// Real-time safe: no heap, no locks, no formatting.
   template <typename Body>
   void run(const std::atomic<bool>& stop, Body&& body, std::int64_t start_ns = 0) noexcept {
+    run(stop, body, start_ns, -1, [](const Tick&) noexcept {});
+  }
+
+  /// Two stages per period: body(tick) at each release, then second(tick') at release +
+  /// second_offset_ns (0 < offset < period; tick'.release_ns/wake_ns are the second stage's),
+  /// sleeping in between. compute = the sum of both bodies' run times; wake-up latency and
+  /// spikes are those of the first stage. second_offset_ns < 0: one stage (second unused).
+  template <typename Body, typename Second>
+  void run(const std::atomic<bool>& stop, Body&& body, std::int64_t start_ns, std::int64_t second_offset_ns,
+           Second&& second) noexcept {
     const std::int64_t T = h_.period_ns;
     std::int64_t release = start_ns > 0 ? start_ns : clock_.now_ns() + T;
     std::uint64_t index = 0;
@@ -55,9 +65,18 @@ class PeriodicLoop {
         h_.spikes.store(k + 1, std::memory_order_relaxed);
       }
       body(Tick{index, release, wake});
-      const std::int64_t end = clock_.now_ns();
-      h_.compute.record(end - wake);
-      h_.last_compute_ns.store(end - wake, std::memory_order_relaxed);
+      std::int64_t end = clock_.now_ns();
+      std::int64_t busy = end - wake;
+      if (second_offset_ns >= 0) {
+        const std::int64_t release2 = release + second_offset_ns;
+        clock_.sleep_until_ns(release2);
+        const std::int64_t wake2 = clock_.now_ns();
+        second(Tick{index, release2, wake2});
+        end = clock_.now_ns();
+        busy += end - wake2;
+      }
+      h_.compute.record(busy);
+      h_.last_compute_ns.store(busy, std::memory_order_relaxed);
       h_.cycles.fetch_add(1, std::memory_order_relaxed);
       std::int64_t next = release + T;
       ++index;

@@ -16,6 +16,7 @@ struct ThreadRtParams {
   int cpu{-1};                             // pin to this CPU; -1 = no affinity
   std::size_t prefault_stack_bytes{256 * 1024};  // stack touched before arming (0 = none)
   std::int64_t phase_ns{0};                // release offset from the common start
+  std::int64_t output_phase_ns{-1};        // allocation only: second stage (HAL write); -1 none
 };
 
 /// Failsafe thresholds: defined with the flight step that uses them.
@@ -27,12 +28,16 @@ struct RuntimeParams {
   double sim_rate_hz{1000.0};      // --hal sim: plant stepping thread
   double status_rate_hz{1.0};      // status line
   bool lock_memory{true};          // mlockall(MCL_CURRENT | MCL_FUTURE)
-  // Phases: the plant steps at 0, the NMPC reads the sample 0.2 ms later, the allocation
-  // applies its trajectory at 1.5 ms, so no two threads of a CPU wake together.
-  ThreadRtParams nmpc{true, 79, 1, 256 * 1024, 200000};
-  ThreadRtParams allocation{true, 80, 0, 256 * 1024, 1500000};
-  ThreadRtParams sim{true, 81, 0, 256 * 1024, 0};  // with alloc: a frozen CPU0 stalls both
+  // Phases (config/omav.yaml runtime.threads): the plant samples at 0, the allocation
+  // observes at 0.3 ms, the NMPC plans at 0.5 ms, the allocation outputs at 1.1 ms.
+  ThreadRtParams nmpc{true, 79, 1, 256 * 1024, 500000, -1};
+  ThreadRtParams allocation{true, 80, 0, 256 * 1024, 300000, 1100000};
+  ThreadRtParams sim{true, 81, 0, 256 * 1024, 0, -1};  // with alloc: a frozen CPU0 stalls both
   FailsafeParams failsafe;
+  /// The allocation thread's second stage relative to its first (-1: one stage).
+  std::int64_t allocation_output_offset_ns() const noexcept {
+    return allocation.output_phase_ns < 0 ? -1 : allocation.output_phase_ns - allocation.phase_ns;
+  }
 };
 
 }  // namespace omav::runtime

@@ -106,4 +106,13 @@ hal::StateMeasurement Plant::measure() noexcept {
   return m;
 }
 
+hal::StateMeasurement Plant::measure_exact() noexcept {
+  hal::StateMeasurement m;
+  m.stamp_ns = t_ns_;
+  m.seq = ++seq_;
+  m.valid = true;
+  m.x = x_;
+  return m;
+}
+
 }  // namespace omav::sim

@@ -30,6 +30,10 @@ class Plant {
   const RigidBodyState& state() const noexcept { return x_; }
   /// Noisy sample of the current state (pose and twist), stamped now.
   hal::StateMeasurement measure() noexcept;
+  /// Sample of the exact state, stamped now, without sensor noise: the noise sequence is not
+  /// touched (a frozen world's samples before take-off leave the flight's realisation as
+  /// omav_sim's lock-step has it).
+  hal::StateMeasurement measure_exact() noexcept;
 
   const Wrench& actuator_wrench_B() const noexcept { return w_act_; }  // about the true CoM
   const std::array<double, kMaxTiltUnits>& tilt_rad() const noexcept { return tilt_rad_; }

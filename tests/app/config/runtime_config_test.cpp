@@ -124,5 +124,21 @@ TEST(RuntimeConfig, FailsafeThresholdsAreValidated) {
                "runtime.failsafe.recovery_cycles", "an integer in [0, 1000000], got -3");
 }
 
+
+// The allocation thread's optional second stage (the HAL write after the NMPC's feedback).
+TEST(RuntimeConfig, TheAllocationOutputPhaseIsOptionalAndLiesBetweenItsPhaseAndItsPeriod) {
+  const auto none = parse_runtime(YamlNode::load_string(kGood, "test.yaml"));
+  EXPECT_EQ(none.allocation.output_phase_ns, -1);
+  EXPECT_EQ(none.allocation_output_offset_ns(), -1);
+  const std::string two = replace(kGood, "phase_us: 500}", "phase_us: 500, output_phase_us: 1300}");
+  const auto p = parse_runtime(YamlNode::load_string(two, "test.yaml"));
+  EXPECT_EQ(p.allocation.output_phase_ns, 1300000);
+  EXPECT_EQ(p.allocation_output_offset_ns(), 800000);
+  expect_error(replace(two, "output_phase_us: 1300", "output_phase_us: 500"),
+               "runtime.threads.allocation.output_phase_us", "greater than phase_us (500)");
+  expect_error(replace(two, "output_phase_us: 1300", "output_phase_us: 5000"),
+               "runtime.threads.allocation.output_phase_us", "less than the allocation period (5000");
+}
+
 }  // namespace
 }  // namespace omav::config

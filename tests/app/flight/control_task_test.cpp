@@ -84,7 +84,14 @@ TEST(ControlTask, PlansFromTheSampleStampWithTheWrenchAppliedThen) {
   EXPECT_NEAR((c.last.w_applied.stacked() - Vec6::Constant(2.0 + 0.005)).norm(), 0.0, 1e-12);
   EXPECT_EQ(c.last.x.p_W_m, st.m.x.p_W_m);
   EXPECT_DOUBLE_EQ(traj.t0_s, 2.0);           // the new plan starts at the sample's time
+  EXPECT_TRUE(r.planned);
+  // The preparation is off the latency path: not in step(), only when asked afterwards.
+  EXPECT_TRUE(std::isnan(c.prepared_for));
+  task.prepare();
   EXPECT_DOUBLE_EQ(c.prepared_for, 2.0 + 0.01);  // the next sample's time
+  c.prepared_for = std::nan("");
+  task.prepare();                                 // once per step()
+  EXPECT_TRUE(std::isnan(c.prepared_for));
 }
 
 TEST(ControlTask, StaleNonFiniteAndInvalidSamplesNeverReachTheController) {

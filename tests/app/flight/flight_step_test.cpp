@@ -151,6 +151,7 @@ struct Rig {
     if (send_samples) step.observe(now, sample());
     if ((now / kAlloc) % 2 == 0) {
       msg = step.control(now, step.estimate()).msg;
+      step.prepare_control();
       msg_new = true;
     }
     AllocationInput in;
@@ -238,6 +239,30 @@ TEST(FlightStep, GatingWithholdsStaleFutureInvalidAndGatedSamples) {
   const hal::StateMeasurement again = r.step.estimate().m;
   r.step.observe(r.now, again);
   EXPECT_EQ(r.step.allocate(r.now, {}).status.samples_new, r.last.status.samples_new);
+}
+
+// A late tick (its thread woke 9 ms after the scheduled `now`) reads a sample stamped after
+// `now`: by the read time it is fresh, not "from the future". Without read_ns the same sample
+// would be withheld as future-stamped, and the failsafe would see an unusable state.
+TEST(FlightStep, ALateTickJudgesTheSampleAgeAtItsReadTimeNotItsScheduledTime) {
+  for (const bool with_read_time : {true, false}) {
+    Rig r;
+    r.take_off();
+    for (int k = 0; k < 4; ++k) r.tick();
+    hal::StateMeasurement m = r.sample();
+    m.stamp_ns = r.now + 8 * kMs;  // taken while the tick was late
+    AllocationInput in;
+    in.sample = &m;
+    if (with_read_time) in.read_ns = r.now + 9 * kMs;
+    const AllocationOutput o = r.step.allocate(r.now, in);
+    if (with_read_time) {
+      EXPECT_EQ(o.status.withheld_future, 0u);
+      EXPECT_EQ(r.step.estimate().m.seq, m.seq) << "the sample goes on to the controllers";
+      EXPECT_EQ(o.status.mode, FlightMode::kTracking);
+    } else {
+      EXPECT_EQ(o.status.withheld_future, 1u) << "the negative control: judged at the scheduled time";
+    }
+  }
 }
 
 TEST(FlightStep, ObserverPredictsToEachStampAndResyncsAfterAGap) {

@@ -114,5 +114,39 @@ TEST(PeriodicLoop, LateWakeUpsAreRecordedAsSpikes) {
   EXPECT_EQ(quiet.spikes.load(), 0u);
 }
 
+
+// Two stages per period (omav_fc's allocation thread: observe, then output after the NMPC's
+// feedback): the second runs at release + offset of the same period, never before it, after
+// the first; compute time counts both bodies but not the sleep between them.
+TEST(PeriodicLoop, TheSecondStageRunsAtItsOffsetInTheSamePeriodAndItsSleepIsNotCompute) {
+  LoopHealth h;
+  h.period_ns = 4'000'000;  // 4 ms
+  PeriodicLoop loop(h);
+  std::atomic<bool> stop{false};
+  std::vector<Tick> first, second;
+  first.reserve(40);
+  second.reserve(40);
+  const std::int64_t offset = 1'500'000;
+  loop.run(
+      stop, [&](const Tick& t) noexcept { first.push_back(t); }, 0, offset,
+      [&](const Tick& t) noexcept {
+        second.push_back(t);
+        if (second.size() == 30) stop.store(true);
+      });
+  ASSERT_EQ(first.size(), 30u);
+  ASSERT_EQ(second.size(), 30u);
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    EXPECT_EQ(second[i].index, first[i].index);
+    EXPECT_EQ(second[i].release_ns, first[i].release_ns + offset);
+    EXPECT_GE(second[i].wake_ns, second[i].release_ns);
+    EXPECT_GE(second[i].wake_ns, first[i].wake_ns);
+  }
+  HistogramSnapshot c;
+  h.compute.snapshot(c);
+  EXPECT_EQ(c.n, 30u);
+  // Both bodies are trivial: the median compute time is far below the 1.5 ms sleep between them.
+  EXPECT_LT(c.quantile_us(0.5), 500.0);
+}
+
 }  // namespace
 }  // namespace omav::runtime

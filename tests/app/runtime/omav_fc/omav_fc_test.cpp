@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -271,6 +272,13 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
       EXPECT_GT(with_rate, l->rows.size() / 2) << "NMPC flight applies ẇ on its segments";
     }
   }
+  // Issue 14 item 5: a sample reaches the actuators ~1.1 ms after its stamp (allocation
+  // stage 2 after the NMPC's feedback), not at the next allocation tick (+5.3 ms).
+  const json& lat = rt["sample_to_actuation_us"];
+  EXPECT_GE(lat["n"].get<double>(), 0.5 * T * 100.0) << "new plans reach the actuators (fewer after host freezes)";
+  EXPECT_LE(lat["p50"].get<double>(), 1500.0);
+  std::printf("sample-to-actuation latency p50/p99/max %.0f/%.0f/%.0f us\n", lat["p50"].get<double>(),
+              lat["p99"].get<double>(), lat["max"].get<double>());
   ASSERT_GT(es.n_all, 0u);
   const double kept = static_cast<double>(es.n_kept) / static_cast<double>(es.n_all);
   EXPECT_GE(kept, 0.6) << freezes.size() << " host freezes left too little of the flight";
@@ -474,7 +482,12 @@ TEST(OmavFc, AfterAFrozenCpuTheEkfResyncsAndTheNmpcTakesBackOver) {
     froze = froze || (std::abs(sp["t_s"].get<double>() - 3.0) < 0.05 && sp["latency_ms"].get<double>() > 90.0);
   EXPECT_TRUE(froze) << rt["threads"]["alloc"]["latency_spikes"].dump();
   EXPECT_GE(rt["state_input"]["observer_resyncs"].get<int>(), 1);
-  EXPECT_EQ(rt["state_input"]["withheld"].get<int>(), 0);
+  // The one sample taken before the freeze and read after it is 100 ms old when read: withheld
+  // as stale (by the clock read after the HAL read, not by the late tick's scheduled time);
+  // nothing is refused by the gate (the EKF resyncs instead).
+  EXPECT_LE(rt["state_input"]["withheld"].get<int>(), 1);
+  EXPECT_EQ(rt["state_input"]["withheld"].get<int>(), rt["state_input"]["withheld_stale"].get<int>());
+  EXPECT_EQ(rt["state_input"]["withheld_gate"].get<int>(), 0);
   EXPECT_GE(rt["failsafe"]["recoveries"].get<int>(), 1);
   EXPECT_LT(rt["failsafe"]["pd_ticks"].get<int>(), 250);  // recovery_cycles 100 (+ one relapse)
   // Tracking with the NMPC again at the end of the flight.
