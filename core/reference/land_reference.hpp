@@ -23,7 +23,7 @@ class LandReference final : public Reference {
       return ReferencePlan{};  // kBadInput
     VerticalProfile descent;
     descent.set(start.p_W_m, start.q_WB, t0_s, -1.0, params.descent_rate_m_s,
-                params.accel_m_s2, INFINITY);
+                params.accel_m_s2, std::numeric_limits<double>::infinity());
     ReferenceBlend blend;
     const ReferencePlan p =
         plan_blend(descent, start, t0_s, model, nmpc_bounds, pp, blend, descent.ramp_end_s());

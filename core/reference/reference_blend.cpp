@@ -1,6 +1,7 @@
 #include "core/reference/reference_blend.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "core/reference/jet_rotation.hpp"
 
@@ -151,7 +152,7 @@ BoundUse scan_candidate(const Reference& base, const ReferenceBlend& blend, doub
       u.t_s = t;
       u.value = angle;
       u.limit = kMaxCorrectionAngle_rad;
-      u.ratio = INFINITY;
+      u.ratio = std::numeric_limits<double>::infinity();
       worst = worse(worst, u);
     }
   }
@@ -184,7 +185,7 @@ ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, doub
   // start rate integrates into a large excursion).
   double lo = 0.0, hi = 0.0;
   BoundUse w, w_hi, w_best;
-  w_best.ratio = INFINITY;
+  w_best.ratio = std::numeric_limits<double>::infinity();
   for (double T = pp.min_duration_s;; T = 2.0 * T < pp.max_duration_s ? 2.0 * T : pp.max_duration_s) {
     if (check(T, w)) {
       hi = T;

@@ -8,6 +8,7 @@
 // and the distance is still v_c·t_c. Peak acceleration v_c·σ'max/T_r with σ'max = 15/8
 // (smootherstep), so T_r = (15/8) v_c / a_max gives |z̈| ≤ a_max. noexcept, no heap.
 #include <cmath>
+#include <limits>
 
 #include "core/reference/phase_ramp.hpp"
 #include "core/reference/reference.hpp"
@@ -28,7 +29,7 @@ class VerticalProfile final : public Reference {
     dir_ = dir >= 0.0 ? 1.0 : -1.0;
     v_c_ = speed_m_s;
     ramp_s_ = kPeakRampSlope * speed_m_s / accel_m_s2;
-    t_c_s_ = std::isinf(travel_m) ? INFINITY : travel_m / speed_m_s;
+    t_c_s_ = std::isinf(travel_m) ? std::numeric_limits<double>::infinity() : travel_m / speed_m_s;
   }
   ReferencePoint evaluate(double t_s) const noexcept override {
     const double tau = t_s - t0_s_;

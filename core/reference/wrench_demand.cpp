@@ -1,6 +1,7 @@
 #include "core/reference/wrench_demand.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace omav {
 
@@ -36,7 +37,7 @@ void consider(BoundUse& u, BoundKind kind, int axis, double value, double limit,
               double t_s) noexcept {
   // A non-finite value or a non-positive limit is always outside (ratio +inf).
   double ratio = std::fabs(value) / std::fabs(limit);
-  if (!std::isfinite(value) || !(std::fabs(limit) > 0.0)) ratio = INFINITY;
+  if (!std::isfinite(value) || !(std::fabs(limit) > 0.0)) ratio = std::numeric_limits<double>::infinity();
   if (u.kind == BoundKind::kNone || ratio > u.ratio) u = {kind, axis, t_s, value, limit, ratio};
 }
 }  // namespace

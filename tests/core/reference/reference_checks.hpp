@@ -42,11 +42,11 @@ inline Vec3 rate_fd(const Quat& a, const Quat& c, double h) {
   return phi / (2.0 * h);
 }
 
-/// Every derivative in the sample at t matches a central difference (h = 1e-4) of the one
+/// Every derivative in the sample at t matches a central difference (h = 2e-5) of the one
 /// below it. Tolerances are relative to `scale` (≈ the size of the next derivative).
 /// Returns the largest |derivative| seen, so callers can assert that the check was not vacuous.
 inline double expect_consistent(const Reference& ref, double t, double tol = 1e-6) {
-  constexpr double h = 1e-4;
+  constexpr double h = 2e-5;
   const ReferencePoint a = ref.evaluate(t - h), b = ref.evaluate(t), c = ref.evaluate(t + h);
   const auto fd = [&](const Vec3& x0, const Vec3& x1) -> Vec3 { return (x1 - x0) / (2.0 * h); };
   const std::string at = "t = " + std::to_string(t);
