@@ -85,14 +85,13 @@ TEST(BlendedReference, PlannedBlendStaysInsideTheBoundsAndIsMinimal) {
   ASSERT_TRUE(plan.ok()) << bound_kind_name(plan.worst.kind) << " " << plan.worst.ratio;
   std::printf("blend onto the other trajectory: %.4f s\n", plan.duration_s);
   test::expect_same_point(b.evaluate(kSwitch_s), old_at, 1e-9, "switch");
-  const BoundUse full = test::fine_scan(b, kSwitch_s, b.end_s(), 1e-3, test::omav_model(),
-                                        test::omav_bounds());
-  EXPECT_LT(full.ratio, 1.0) << bound_kind_name(full.kind) << " at " << full.t_s;
+  EXPECT_LT(test::independent_worst_ratio(b, kSwitch_s, b.end_s(), 1e-3, test::omav_model(),
+                                          test::omav_bounds(), 0.8),
+            1.005);
   BlendedReference shorter;
   shorter.set(old_at, next, kSwitch_s, 0.95 * plan.duration_s);
-  EXPECT_GT(test::fine_scan(shorter, kSwitch_s, shorter.end_s(), 1e-3, test::omav_model(),
-                            test::omav_bounds().scaled(0.8))
-                .ratio,
+  EXPECT_GT(test::independent_worst_ratio(shorter, kSwitch_s, shorter.end_s(), 1e-3,
+                                          test::omav_model(), test::omav_bounds(), 0.8),
             1.0);
 }
 

@@ -159,10 +159,9 @@ TEST(LandReference, FromAMovingReferenceStartsWithoutAJumpAndInsideTheBounds) {
   for (double t = t0 + 0.01; t < r.steady_s() + 1.0; t += 0.0611)
     largest = std::max(largest, test::expect_consistent(r, t));
   EXPECT_GT(largest, 0.3);
-  EXPECT_LT(test::fine_scan(r, t0, r.steady_s() + 1.0, 1e-3, test::omav_model(),
-                            test::omav_bounds())
-                .ratio,
-            1.0);
+  EXPECT_LT(test::independent_worst_ratio(r, t0, r.steady_s() + 1.0, 1e-3, test::omav_model(),
+                                          test::omav_bounds(), 0.8),
+            1.005);
   EXPECT_NEAR(r.evaluate(r.steady_s() + 1.0).v_W_m_s.z(), -0.3, 1e-12);
   EXPECT_NEAR(r.evaluate(r.steady_s() + 1.0).v_W_m_s.head<2>().norm(), 0.0, 1e-12);
 }

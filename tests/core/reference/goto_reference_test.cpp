@@ -55,21 +55,28 @@ TEST(GotoReference, FromHoverStaysInsideEveryNmpcBoundAndIsMinimal) {
   EXPECT_NEAR(g.end_s() - g.start_s(), plan.duration_s, 1e-12);
 
   // Every wrench and wrench rate on a 1 ms grid over the whole go-to (and after it) is inside
-  // the NMPC bounds, and inside the 0.8 margin up to the planner's 129-sample grid (0.5 %).
-  const BoundUse full = test::fine_scan(g, t0, g.end_s() + 1.0, 1e-3, omav_model(), omav_bounds());
-  EXPECT_LT(full.ratio, 1.0) << bound_kind_name(full.kind) << " at " << full.t_s;
-  const BoundUse margin =
-      test::fine_scan(g, t0, g.end_s() + 1.0, 1e-3, omav_model(), omav_bounds().scaled(0.8));
-  EXPECT_LT(margin.ratio, 1.005) << bound_kind_name(margin.kind) << " at " << margin.t_s;
+  // the NMPC bounds, and inside the 0.8 margin up to the planner's 129-sample grid (0.5 %);
+  // computed independently of core's wrench_demand/bound_use.
+  const double t1 = g.end_s() + 1.0;
+  const double full = test::independent_worst_ratio(g, t0, t1, 1e-3, omav_model(), omav_bounds());
+  EXPECT_LT(full, 1.0);
+  const double margin =
+      test::independent_worst_ratio(g, t0, t1, 1e-3, omav_model(), omav_bounds(), 0.8);
+  EXPECT_LT(margin, 1.005);
   // The bound is actually reached (the plan is not slack): within 1 % of the margin.
-  EXPECT_GT(margin.ratio, 0.99);
+  EXPECT_GT(margin, 0.99);
+  // core's own scan agrees.
+  const BoundUse core_scan =
+      test::fine_scan(g, t0, t1, 1e-3, omav_model(), omav_bounds().scaled(0.8));
+  EXPECT_NEAR(core_scan.ratio, margin, 1e-3) << bound_kind_name(core_scan.kind);
 
   // Minimal: 5 % shorter leaves the margin (checked on the same fine grid).
   GotoReference shorter;
   shorter.set(hover_at(kStart_W_m), t0, kTarget_W_m, kTargetYaw90, 0.95 * plan.duration_s);
-  const BoundUse s = test::fine_scan(shorter, t0, shorter.end_s(), 1e-3, omav_model(),
-                                     omav_bounds().scaled(0.8));
-  EXPECT_GT(s.ratio, 1.0) << "a 5 % shorter go-to still fits: the plan is not minimal";
+  EXPECT_GT(test::independent_worst_ratio(shorter, t0, shorter.end_s(), 1e-3, omav_model(),
+                                          omav_bounds(), 0.8),
+            1.0)
+      << "a 5 % shorter go-to still fits: the plan is not minimal";
 
   // Ends at rest at the target, attitude exact.
   const ReferencePoint end = g.evaluate(g.end_s());
@@ -114,8 +121,8 @@ TEST(GotoReference, FromAMovingStartMatchesItAndStaysInsideTheBounds) {
   double largest = 0.0;
   for (double t = t0 + 0.01; t < g.end_s(); t += 0.0931) largest = std::max(largest, test::expect_consistent(g, t));
   EXPECT_GT(largest, 0.5);
-  const BoundUse full = test::fine_scan(g, t0, g.end_s(), 1e-3, omav_model(), omav_bounds());
-  EXPECT_LT(full.ratio, 1.0) << bound_kind_name(full.kind) << " at " << full.t_s;
+  EXPECT_LT(test::independent_worst_ratio(g, t0, g.end_s(), 1e-3, omav_model(), omav_bounds(), 0.8),
+            1.005);
 }
 
 TEST(GotoReference, LargeRotationsFromARotatingStartAreConsistent) {

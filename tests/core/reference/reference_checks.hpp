@@ -84,4 +84,36 @@ inline BoundUse fine_scan(const Reference& ref, double t0, double t1, double dt,
   return scan_bounds(ref, t0, t1, n, P, b);
 }
 
+/// The largest (demand / bound) over a fine grid, computed without core's wrench_demand or
+/// bound_use: f_B = m Rᵀ(a − g) and τ_B = J ω̇ + ω × J ω (the model's eq. 4 solved for the
+/// wrench), their rates by central differences (h = 1e-5) of those. `scale` multiplies every
+/// bound (the planners' margin).
+inline double independent_worst_ratio(const Reference& ref, double t0, double t1, double dt,
+                                      const RigidBodyParams& P, const WrenchBounds& B,
+                                      double scale = 1.0) {
+  const auto f_tau = [&](double t, Vec3& f, Vec3& tau) {
+    const ReferencePoint r = ref.evaluate(t);
+    const Mat3 R = r.q_WB.toRotationMatrix();
+    f = P.mass_kg * R.transpose() * (r.a_W_m_s2 + Vec3(0.0, 0.0, P.gravity_m_s2));
+    tau = P.J_B_kg_m2 * r.wdot_B_rad_s2 + r.w_B_rad_s.cross(P.J_B_kg_m2 * r.w_B_rad_s);
+  };
+  double worst = 0.0;
+  constexpr double h = 1e-5;
+  for (double t = t0 + h; t <= t1 - h; t += dt) {
+    Vec3 f, tau, fa, ta, fc, tc;
+    f_tau(t, f, tau);
+    f_tau(t - h, fa, ta);
+    f_tau(t + h, fc, tc);
+    const Vec3 fdot = (fc - fa) / (2 * h), taudot = (tc - ta) / (2 * h);
+    for (int i = 0; i < 3; ++i) {
+      worst = std::max(worst, f(i) / (scale * B.f_max_B_N(i)));
+      worst = std::max(worst, f(i) / (scale * B.f_min_B_N(i)));
+      worst = std::max(worst, std::fabs(tau(i)) / (scale * B.tau_max_B_Nm(i)));
+      worst = std::max(worst, std::fabs(fdot(i)) / (scale * B.fdot_max_B_N_s(i)));
+      worst = std::max(worst, std::fabs(taudot(i)) / (scale * B.taudot_max_B_Nm_s(i)));
+    }
+  }
+  return worst;
+}
+
 }  // namespace omav::test
