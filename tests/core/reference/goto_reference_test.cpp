@@ -118,6 +118,8 @@ TEST(GotoReference, FromAMovingStartMatchesItAndStaysInsideTheBounds) {
   ReferencePoint want = hover_at(target);
   want.q_WB = q_T;
   test::expect_same_point(g.evaluate(g.end_s()), want, 1e-9, "end");
+  // ... and arrives there continuously (the left limit; the polynomial is cut off at T).
+  test::expect_same_point(g.evaluate(g.end_s() - 1e-9), want, 1e-6, "end-");
   double largest = 0.0;
   for (double t = t0 + 0.01; t < g.end_s(); t += 0.0931) largest = std::max(largest, test::expect_consistent(g, t));
   EXPECT_GT(largest, 0.5);
@@ -142,7 +144,61 @@ TEST(GotoReference, LargeRotationsFromARotatingStartAreConsistent) {
   test::expect_same_point(g.evaluate(1.0), start, 1e-9, "start");
   for (double t = 1.01; t < 4.0; t += 0.173) test::expect_consistent(g, t);
   EXPECT_LT(g.evaluate(4.0).q_WB.angularDistance(q_T), 1e-12);
+  ReferencePoint want = hover_at(Vec3(1, 1, 1));
+  want.q_WB = q_T;
+  test::expect_same_point(g.evaluate(4.0 - 1e-9), want, 1e-6, "end-");
 }
+
+// Each kind of bound limits some go-to from hover: the plan is inside all of them on a fine
+// grid (independent computation) and a 5 % shorter go-to is not, and the binding bound and
+// the duration are the ones the septic profile predicts for a single-axis rest-to-rest step
+// D (peak 2nd derivative 7.5132 D/T², peak 3rd 52.5 D/T³; limits 0.8 × bound / mass or
+// inertia; T = the larger of the two solutions).
+struct GotoCase {
+  const char* what;
+  Vec3 dp_W_m;
+  Vec3 euler_rad;  // yaw, pitch, roll
+  BoundKind binding;
+  double T_s;  // hand-derived
+};
+
+class GotoBinding : public ::testing::TestWithParam<GotoCase> {};
+
+TEST_P(GotoBinding, IsMinimalAndLimitedByTheExpectedBound) {
+  const GotoCase& c = GetParam();
+  const Vec3 p0(0.3, -0.2, 1.0);
+  const Vec3 target = p0 + c.dp_W_m;
+  const Quat q_T = quat_from_euler_zyx(c.euler_rad(0), c.euler_rad(1), c.euler_rad(2));
+  GotoReference g;
+  const ReferencePlan plan =
+      g.plan(hover_at(p0), 0.0, target, q_T, omav_model(), omav_bounds(), ReferencePlanParams{});
+  ASSERT_TRUE(plan.ok());
+  std::printf("%s: %.4f s, bound %s[%d]\n", c.what, plan.duration_s,
+              bound_kind_name(plan.worst.kind), plan.worst.axis);
+  EXPECT_EQ(plan.worst.kind, c.binding) << bound_kind_name(plan.worst.kind);
+  EXPECT_NEAR(plan.duration_s, c.T_s, 0.003 * c.T_s);
+  const double m = test::independent_worst_ratio(g, 0.0, g.end_s(), 5e-4, omav_model(),
+                                                 omav_bounds(), 0.8);
+  EXPECT_LT(m, 1.005);
+  EXPECT_GT(m, 0.99);
+  GotoReference shorter;
+  shorter.set(hover_at(p0), 0.0, target, q_T, 0.95 * plan.duration_s);
+  EXPECT_GT(test::independent_worst_ratio(shorter, 0.0, shorter.end_s(), 5e-4, omav_model(),
+                                          omav_bounds(), 0.8),
+            1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, GotoBinding,
+    ::testing::Values(
+        // 2 m: a 32/4.5 m/s² → T = 1.4536 s; jerk 160/4.5 m/s³ → T = 1.4347 s.
+        GotoCase{"2 m along x", Vec3(2, 0, 0), Vec3::Zero(), BoundKind::kForce, 1.4536},
+        // 0.1 m: force → T = 0.3250 s, jerk → T = 0.5285 s: the force rate binds.
+        GotoCase{"0.1 m along y", Vec3(0, 0.1, 0), Vec3::Zero(), BoundKind::kForceRate, 0.5285},
+        // 0.1 rad yaw: ω̇ 3.2/0.18 → T = 0.2056 s, ω̈ 32/0.18 → T = 0.3091 s.
+        GotoCase{"0.1 rad yaw", Vec3::Zero(), Vec3(0.1, 0, 0), BoundKind::kTorqueRate, 0.3091},
+        // 3 rad yaw: ω̇ → T = 1.1260 s, ω̈ → T = 0.9604 s: the torque binds.
+        GotoCase{"3 rad yaw", Vec3::Zero(), Vec3(3.0, 0, 0), BoundKind::kTorque, 1.1260}));
 
 TEST(GotoReference, OutOfReachWithinTheMaximumDurationIsReportedInfeasible) {
   ReferencePlanParams pp;
