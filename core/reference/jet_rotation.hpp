@@ -8,9 +8,11 @@
 // u = ψ·ψ (no square root, no singularity at θ = 0):
 //   C(u) = cos(√u/2)      = Σ_n (−1)ⁿ uⁿ / (4ⁿ (2n)!)
 //   S(u) = sin(√u/2)/√u   = Σ_n (−1)ⁿ uⁿ / (2·4ⁿ (2n+1)!)
-// evaluated on the jet u(t) by Horner with kExpTerms terms. For θ ≤ 3π (u ≤ 89) the terms
-// stay below ~20 in magnitude and the truncated tail below 1e-30, so the result is exact to
-// ~1e-14; the planners keep |ψ| ≤ kMaxCorrectionAngle_rad (core/reference/reference_blend.hpp).
+// evaluated on the jet u(t) by Horner: kExpTermsSmall terms for u ≤ 10 (θ ≤ 3.16; the first
+// omitted term and its third u-derivative are below 1e-21), else kExpTerms. For θ ≤ 3π
+// (u ≤ 89) the terms stay below ~20 in magnitude and the truncated tail below 1e-30, so the
+// result is exact to ~1e-14; the planners keep |ψ| ≤ kMaxCorrectionAngle_rad
+// (core/reference/reference_blend.hpp).
 #include <cstddef>
 
 #include "core/math/quaternion.hpp"
@@ -34,6 +36,7 @@ inline JetQuat jet_mul(const JetQuat& a, const JetQuat& b) noexcept {  // Hamilt
 inline JetQuat jet_conj(const JetQuat& q) noexcept { return {q.w, -q.x, -q.y, -q.z}; }
 
 inline constexpr std::size_t kExpTerms = 30;
+inline constexpr std::size_t kExpTermsSmall = 14;
 
 namespace detail {
 struct ExpSeries {
@@ -59,9 +62,10 @@ inline constexpr ExpSeries kExpSeries = make_exp_series();
 /// its body frame).
 inline JetQuat jet_exp(const Jet3 (&psi)[3]) noexcept {
   const Jet3 u = psi[0] * psi[0] + psi[1] * psi[1] + psi[2] * psi[2];
-  Jet3 C = Jet3::constant(detail::kExpSeries.C[kExpTerms - 1]);
-  Jet3 S = Jet3::constant(detail::kExpSeries.S[kExpTerms - 1]);
-  for (std::size_t n = kExpTerms - 1; n-- > 0;) {
+  const std::size_t terms = u.c[0] <= 10.0 ? kExpTermsSmall : kExpTerms;
+  Jet3 C = Jet3::constant(detail::kExpSeries.C[terms - 1]);
+  Jet3 S = Jet3::constant(detail::kExpSeries.S[terms - 1]);
+  for (std::size_t n = terms - 1; n-- > 0;) {
     C = C * u + Jet3::constant(detail::kExpSeries.C[n]);
     S = S * u + Jet3::constant(detail::kExpSeries.S[n]);
   }
