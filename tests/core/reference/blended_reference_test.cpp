@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/reference/harmonic_reference.hpp"
-#include "tests/core/reference/reference_checks.hpp"
+#include "tests/support/reference_checks.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace omav {

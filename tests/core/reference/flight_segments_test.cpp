@@ -5,7 +5,7 @@
 #include "core/reference/hold_reference.hpp"
 #include "core/reference/land_reference.hpp"
 #include "core/reference/takeoff_reference.hpp"
-#include "tests/core/reference/reference_checks.hpp"
+#include "tests/support/reference_checks.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace omav {

@@ -6,7 +6,7 @@
 
 #include "core/nmpc/reference_bounds.hpp"
 #include "core/reference/harmonic_reference.hpp"
-#include "tests/core/reference/reference_checks.hpp"
+#include "tests/support/reference_checks.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace omav {
@@ -211,6 +211,9 @@ TEST(GotoReference, OutOfReachWithinTheMaximumDurationIsReportedInfeasible) {
   EXPECT_GT(plan.worst.ratio, 1.0);
   EXPECT_NE(plan.worst.kind, BoundKind::kNone);
   EXPECT_GT(std::fabs(plan.worst.value), std::fabs(plan.worst.limit));
+  // Tried 0.2, 0.4 and 0.8 s (the doubling clamped to the maximum), one scan of
+  // kPlanSamples + 1 each.
+  EXPECT_EQ(plan.evaluations, 3 * (kPlanSamples + 1));
   // The reference in use is untouched.
   EXPECT_NEAR((g.evaluate(0.5).p_W_m - kStart_W_m).norm(), 0.0, 1e-15);
 }

@@ -4,7 +4,7 @@
 
 #include "core/reference/harmonic_reference.hpp"
 #include "core/reference/state_on_reference.hpp"
-#include "tests/core/reference/reference_checks.hpp"
+#include "tests/support/reference_checks.hpp"
 
 namespace omav {
 namespace {

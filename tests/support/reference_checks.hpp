@@ -1,5 +1,5 @@
 #pragma once
-// Shared checks of the Reference contract for the reference tests: central finite
+// Shared checks of the Reference contract for the reference tests (tests/core/reference): central finite
 // differences of every derivative, sample equality, and the project's vehicle (config/omav.yaml).
 #include <gtest/gtest.h>
 
