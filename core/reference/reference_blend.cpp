@@ -1,5 +1,6 @@
 #include "core/reference/reference_blend.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -186,7 +187,7 @@ ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, doub
   double lo = 0.0, hi = 0.0;
   BoundUse w, w_hi, w_best;
   w_best.ratio = std::numeric_limits<double>::infinity();
-  for (double T = pp.min_duration_s;; T = 2.0 * T < pp.max_duration_s ? 2.0 * T : pp.max_duration_s) {
+  for (double T = pp.min_duration_s;; T = std::min(2.0 * T, pp.max_duration_s)) {
     if (check(T, w)) {
       hi = T;
       w_hi = w;

@@ -37,7 +37,8 @@ void consider(BoundUse& u, BoundKind kind, int axis, double value, double limit,
               double t_s) noexcept {
   // A non-finite value or a non-positive limit is always outside (ratio +inf).
   double ratio = std::fabs(value) / std::fabs(limit);
-  if (!std::isfinite(value) || !(std::fabs(limit) > 0.0)) ratio = std::numeric_limits<double>::infinity();
+  if (!std::isfinite(value) || !(std::fabs(limit) > 0.0))
+    ratio = std::numeric_limits<double>::infinity();
   if (u.kind == BoundKind::kNone || ratio > u.ratio) u = {kind, axis, t_s, value, limit, ratio};
 }
 }  // namespace
