@@ -161,6 +161,7 @@ struct GotoCase {
   BoundKind binding;
   double T_s;  // hand-derived
 };
+void PrintTo(const GotoCase& c, std::ostream* os) { *os << c.what; }  // not the padding bytes
 
 class GotoBinding : public ::testing::TestWithParam<GotoCase> {};
 
