@@ -1,7 +1,10 @@
 // omav_fc — the onboard flight controller binary.
-//   omav_fc --hal sim|can [--config FILE] [--scenario NAME] [--controller NAME] [--duration S]
+//   omav_fc --hal sim|can [--config FILE] [--scenario NAME | --trajectory FILE] [--controller NAME] [--duration S]
 //           [--out DIR] [--disturbance default|off] [--fault KIND@T ...] [--no-rt]
 //           [--iface IF] [--state-port N]
+// --trajectory FILE flies a trajectory file (docs/trajectory-format.md) instead of the scenario:
+// it is read and validated (format and dynamic feasibility) in configure(), before arming; a
+// bad file is an error naming file, line and reason, exit 2.
 // configure (parse, allocate, validate) → activate (threads up, disarmed) → run (arm, track,
 // telemetry) → report (disarm, write outputs). The flight itself is app/flight/flight_step.hpp,
 // the same step omav_sim runs; this binary adds threads, clocks and I/O.
@@ -46,6 +49,8 @@
 #include "app/runtime/signals.hpp"
 #include "app/telemetry/log_writer.hpp"
 #include "app/telemetry/tracking_metrics.hpp"
+#include "app/trajectory/trajectory_file.hpp"
+#include "app/trajectory/trajectory_scenario.hpp"
 #include "core/control/pd_controller.hpp"
 #include "core/reference/state_on_reference.hpp"
 
@@ -57,6 +62,7 @@ struct Options {
   std::string hal{"sim"};
   std::string config_path{std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml"};
   std::string scenario{"figure8"};
+  std::string trajectory;  // --trajectory FILE (instead of the scenario)
   std::string controller;
   std::string out_dir{"out/fc"};
   std::string disturbance{"default"};
@@ -165,7 +171,8 @@ int configure(const Options& o, Flight& f) {
       t->cpu = -1;
     }
   }
-  f.scenario = config::parse_scenario(root, o.scenario);
+  f.scenario = o.trajectory.empty() ? config::parse_scenario(root, o.scenario)
+                                     : trajectory::load_trajectory_scenario(root, o.trajectory);
   f.duration_s = o.duration_s ? *o.duration_s : f.scenario.duration_s;
   f.controller_name = o.controller.empty() ? flight::default_controller_name() : o.controller;
   f.stack = flight::make_controller(f.controller_name, flight::ControllerContext{root, f.vehicle});
@@ -399,7 +406,9 @@ int main(int argc, char** argv) {
   app.add_option("--state-port", o.state_port, "--hal can: UDP port of the state input on 127.0.0.1")
       ->check(CLI::Range(1, 65535));
   app.add_option("--config", o.config_path, "configuration file");
-  app.add_option("--scenario", o.scenario, "scenario name from the config");
+  auto* scen = app.add_option("--scenario", o.scenario, "scenario name from the config");
+  app.add_option("--trajectory", o.trajectory, "fly a trajectory file (docs/trajectory-format.md) instead of a scenario")
+      ->excludes(scen);
   app.add_option("--controller", o.controller, "controller (default: the best available)");
   auto* dur = app.add_option("--duration", duration, "flight time in s, finite and > 0 (default: the scenario's)");
   app.add_option("--out", o.out_dir, "output directory");
@@ -431,6 +440,9 @@ int main(int argc, char** argv) {
     return report(o, f, r, health);
   } catch (const config::ConfigError& e) {
     std::cerr << "omav_fc: " << e.what() << "\n";
+    return 2;
+  } catch (const trajectory::TrajectoryFileError& e) {
+    std::cerr << "omav_fc: trajectory file error (not armed): " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "omav_fc: " << e.what() << "\n";

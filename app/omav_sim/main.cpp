@@ -1,5 +1,9 @@
 // omav_sim — runs a scenario in lock-step simulated time with the onboard flight code and
 // reports tracking statistics (paper Fig. 8), tilt rates, saturation and compute times.
+//   --trajectory FILE            fly a trajectory file (docs/trajectory-format.md) instead of
+//                                --scenario: from its first point to its end, same outputs
+//   --export-trajectory FILE     write --scenario as a trajectory file (at --rate HZ, default
+//                                100; --duration; --export-pose-only) and exit, no simulation
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +14,9 @@
 #include "app/compose/controller_factory.hpp"
 #include "app/faults/fault_plan.hpp"
 #include "app/omav_sim/sim_runner.hpp"
+#include "app/trajectory/trajectory_export.hpp"
+#include "app/trajectory/trajectory_file.hpp"
+#include "app/trajectory/trajectory_scenario.hpp"
 
 int main(int argc, char** argv) {
   using namespace omav;
@@ -21,7 +28,17 @@ int main(int argc, char** argv) {
   double duration = 0.0;
   std::uint64_t seed = 0;
   app.add_option("--config", config_file, "configuration file")->check(CLI::ExistingFile);
-  app.add_option("--scenario", opt.scenario, "scenario: figure8|figure8-fast|translation|hover|step (or any in the config)");
+  auto* scen = app.add_option("--scenario", opt.scenario, "scenario: figure8|figure8-fast|translation|hover|step (or any in the config)");
+  auto* traj = app.add_option("--trajectory", opt.trajectory, "fly a trajectory file (docs/trajectory-format.md) instead of a scenario");
+  traj->excludes(scen);
+  std::string export_file;
+  double export_rate = 100.0;
+  bool export_pose_only = false;
+  auto* exp_opt = app.add_option("--export-trajectory", export_file,
+                             "write --scenario as a trajectory file and exit (docs/trajectory-format.md)");
+  exp_opt->excludes(traj);
+  app.add_option("--rate", export_rate, "--export-trajectory: rows per second, 10..10000 (default 100)")->needs(exp_opt);
+  app.add_flag("--export-pose-only", export_pose_only, "--export-trajectory: only t, position, quaternion")->needs(exp_opt);
   app.add_option("--controller", opt.controller, "controller (default: the best available)")
       ->check(CLI::IsMember(flight::controller_names()));
   app.add_option("--disturbance", disturbance, "default: the configured disturbances and model mismatch; off: none")
@@ -42,6 +59,26 @@ int main(int argc, char** argv) {
     for (const auto& f : fault_specs) faults::add_fault(f, opt.faults);
     config::YamlNode root = config::YamlNode::load_file(config_file);
     for (const auto& o : overrides) root.set_override(o);
+    if (!export_file.empty()) {
+      const config::Scenario sc = config::parse_scenario(root, opt.scenario);
+      trajectory::ExportOptions eo;
+      eo.duration_s = opt.duration_s ? *opt.duration_s : sc.duration_s;
+      eo.rate_hz = export_rate;
+      eo.pose_only = export_pose_only;
+      char rate[32];
+      std::snprintf(rate, sizeof rate, "%g", export_rate);
+      eo.comment = "scenario " + opt.scenario + " of " + config_file + ", exported by omav_sim --export-trajectory at " +
+                   rate + " Hz";
+      trajectory::export_trajectory_file(*sc.reference, eo, export_file);
+      std::cout << "wrote " << export_file << " (scenario " << opt.scenario << ", " << eo.duration_s << " s at "
+                << export_rate << " Hz)\n";
+      try {  // what --trajectory would say about it (a step scenario is not flyable as a file)
+        trajectory::load_trajectory_scenario(root, export_file);
+      } catch (const trajectory::TrajectoryFileError& e) {
+        std::cerr << "omav_sim: warning: --trajectory would refuse this file: " << e.what() << "\n";
+      }
+      return 0;
+    }
     simrun::SimRun run = simrun::run_simulation(root, opt);
     std::cout << telemetry::format_table(run.metrics);
     // Every output is attempted and each failure reported; the run fails if any is missing.
@@ -63,6 +100,9 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << out_dir << "/log.csv and " << out_dir << "/metrics.json\n";
   } catch (const config::ConfigError& e) {
     std::cerr << "omav_sim: configuration error: " << e.what() << "\n";
+    return 2;
+  } catch (const trajectory::TrajectoryFileError& e) {
+    std::cerr << "omav_sim: trajectory file error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "omav_sim: " << e.what() << "\n";

@@ -14,6 +14,7 @@
 #include "app/faults/sample_faults.hpp"
 #include "app/compose/controller_factory.hpp"
 #include "app/flight/flight_step.hpp"
+#include "app/trajectory/trajectory_scenario.hpp"
 #include "app/runtime/rt_clock.hpp"
 #include "core/control/pd_controller.hpp"
 #include "core/reference/state_on_reference.hpp"
@@ -48,7 +49,8 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   const config::VehicleConfig vehicle = config::parse_vehicle(root);
   sim::PlantParams pp = config::parse_sim(root, vehicle, opt.disturbances);
   if (opt.seed) pp.seed = *opt.seed;
-  config::Scenario sc = config::parse_scenario(root, opt.scenario);
+  config::Scenario sc = opt.trajectory.empty() ? config::parse_scenario(root, opt.scenario)
+                                               : trajectory::load_trajectory_scenario(root, opt.trajectory);
   const double duration = opt.duration_s ? *opt.duration_s : sc.duration_s;
   if (!std::isfinite(duration) || !(duration > 0.0) || duration > 1e6)
     throw std::invalid_argument("duration must be finite, > 0 s and <= 1e6 s");
@@ -171,7 +173,7 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   run.state_rejected = run.status.alloc.samples_withheld;
   run.faults_injected = sample_faults.injected();
   telemetry::RunMetrics& m = run.metrics;
-  m.scenario = opt.scenario;
+  m.scenario = sc.name;
   m.controller = cname;
   m.disturbance = opt.disturbances ? "default" : "off";
   m.tilt_rate_limit_rad_s = vehicle.geometry.tilt_rate_limit_rad_s;

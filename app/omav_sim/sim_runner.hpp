@@ -16,6 +16,7 @@ namespace omav::simrun {
 
 struct SimOptions {
   std::string scenario{"figure8"};
+  std::string trajectory;            // --trajectory FILE: flies the file instead of `scenario`
   std::string controller;            // empty: the best available
   bool disturbances{true};           // --disturbance default|off
   std::optional<double> duration_s;  // override the scenario's (finite, > 0)

@@ -1,0 +1,17 @@
+#pragma once
+// `--trajectory FILE` for omav_sim and omav_fc: the file (trajectory_file.hpp) as a scenario,
+// flown from its first point (t = 0, take-off) to its last (the duration). Everything is
+// checked here, before arming: the format, then dynamic feasibility against the NMPC bounds
+// of the configuration (`root`, overrides applied) for its vehicle model. The reference is a
+// SampledTrajectory allocated once here (its fixed storage) and evaluated allocation-free.
+#include <string>
+
+#include "app/config/scenario_config.hpp"
+#include "app/config/yaml_reader.hpp"
+
+namespace omav::trajectory {
+
+/// Throws TrajectoryFileError ("FILE:LINE: reason") or config::ConfigError.
+config::Scenario load_trajectory_scenario(const config::YamlNode& root, const std::string& path);
+
+}  // namespace omav::trajectory
