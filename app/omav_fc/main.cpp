@@ -173,6 +173,10 @@ int configure(const Options& o, Flight& f) {
   }
   f.scenario = o.trajectory.empty() ? config::parse_scenario(root, o.scenario)
                                      : trajectory::load_trajectory_scenario(root, o.trajectory);
+  if (!o.trajectory.empty()) {
+    const std::string note = trajectory::moving_end_note(f.scenario);
+    if (!note.empty()) std::cerr << "omav_fc: note: " << note << "\n";
+  }
   f.duration_s = o.duration_s ? *o.duration_s : f.scenario.duration_s;
   f.controller_name = o.controller.empty() ? flight::default_controller_name() : o.controller;
   f.stack = flight::make_controller(f.controller_name, flight::ControllerContext{root, f.vehicle});

@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (!opt.trajectory.empty()) {  // checked again (and flown) by run_simulation
+      const std::string note = trajectory::moving_end_note(trajectory::load_trajectory_scenario(root, opt.trajectory));
+      if (!note.empty()) std::cerr << "omav_sim: note: " << note << "\n";
+    }
     simrun::SimRun run = simrun::run_simulation(root, opt);
     std::cout << telemetry::format_table(run.metrics);
     // Every output is attempted and each failure reported; the run fails if any is missing.

@@ -89,7 +89,7 @@ void check_feasible(const TrajectoryTable& table, const SampledTrajectory& t, co
   const std::vector<Violation> v = find_violations(t, body, bounds);
   if (v.empty()) return;
   std::string text = "dynamically infeasible: the trajectory needs a wrench or wrench rate beyond the NMPC bounds "
-                     "(model of the vehicle: section, no disturbance; worst point of each component):";
+                     "(for the model of the vehicle: section, without disturbances; the worst point of each component):";
   for (const Violation& x : v) text += "\n  " + describe(table, x);
   throw TrajectoryFileError(table.file, table.lines[v.front().row], text);
 }

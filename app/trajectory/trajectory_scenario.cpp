@@ -1,5 +1,6 @@
 #include "app/trajectory/trajectory_scenario.hpp"
 
+#include <cstdio>
 #include <memory>
 
 #include "app/config/nmpc_config.hpp"
@@ -21,6 +22,18 @@ config::Scenario load_trajectory_scenario(const config::YamlNode& root, const st
   sc.duration_s = ref->end_s();
   sc.reference = std::move(ref);
   return sc;
+}
+
+std::string moving_end_note(const config::Scenario& sc) {
+  const ReferencePoint r = sc.reference->evaluate(sc.duration_s);
+  const double v = r.v_W_m_s.norm(), w = r.w_B_rad_s.norm(), a = r.a_W_m_s2.norm();
+  if (v < 1e-3 && w < 1e-3 && a < 1e-2) return "";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "the trajectory ends moving (|v| = %.3g m/s, |w| = %.3g rad/s, |a| = %.3g m/s^2 at t = %.4g s); "
+                "after its end the reference holds the last pose at rest",
+                v, w, a, sc.duration_s);
+  return buf;
 }
 
 }  // namespace omav::trajectory

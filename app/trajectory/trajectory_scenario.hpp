@@ -14,4 +14,9 @@ namespace omav::trajectory {
 /// Throws TrajectoryFileError ("FILE:LINE: reason") or config::ConfigError.
 config::Scenario load_trajectory_scenario(const config::YamlNode& root, const std::string& path);
 
+/// Empty if the trajectory ends at rest; else a note that the reference stops there (after its
+/// end the reference holds the last pose at rest: a step in velocity the NMPC sees a horizon
+/// ahead, so the vehicle brakes during the last N·Δt of the flight).
+std::string moving_end_note(const config::Scenario& sc);
+
 }  // namespace omav::trajectory
