@@ -58,6 +58,23 @@ TEST(TrajectoryAcceptance, FigureEightFromItsCsvTracksWithinTenPercentOfTheAnaly
   }
 }
 
+TEST(TrajectoryAcceptance, OmavFcFliesAFileInsteadOfTheScenario) {
+  // Without real-time attributes (a shared CI machine): this checks the wiring, not timing.
+  std::filesystem::create_directories(kDir);
+  const std::string csv = kDir + "/fig8_fc.csv";
+  std::string out;
+  ASSERT_EQ(run(kSim + " --config " + kConfig + " --scenario figure8 --duration 2 --export-trajectory " + csv, out), 0) << out;
+  ASSERT_EQ(run(kFc + " --hal sim --no-rt --config " + kConfig + " --trajectory " + csv + " --out " + kDir + "/fc", out), 0)
+      << out;
+  EXPECT_NE(out.find("armed and tracking"), std::string::npos) << out;
+  const nlohmann::json m = metrics(kDir + "/fc");
+  EXPECT_EQ(m["scenario"], "trajectory:" + csv);
+  EXPECT_NEAR(m["duration_s"].get<double>(), 2.0, 0.1) << "the file's duration";
+  std::string both;
+  EXPECT_NE(run(kFc + " --hal sim --no-rt --config " + kConfig + " --scenario hover --trajectory " + csv, both), 0);
+  EXPECT_NE(both.find("excludes"), std::string::npos) << both;
+}
+
 TEST(TrajectoryAcceptance, ABadFileStopsBothBinariesBeforeArmingNamingTheLine) {
   std::filesystem::create_directories(kDir);
   const std::string bad = kDir + "/bad.csv";
