@@ -4,11 +4,14 @@
 // their metrics.json. And a bad file stops omav_sim and omav_fc before arming, naming the line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -25,6 +28,27 @@ int run(const std::string& cmd, std::string& output) {
   while (std::fgets(buf, sizeof buf, p) != nullptr) output += buf;
   const int st = pclose(p);
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// The reference columns of a log.csv (x_ref_m .. roll_ref_rad), one row per allocation tick.
+std::vector<std::vector<double>> reference_columns(const std::string& dir) {
+  std::ifstream f(dir + "/log.csv");
+  EXPECT_TRUE(f.good()) << dir;
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line.rfind("t_s,x_ref_m,y_ref_m,z_ref_m,yaw_ref_rad,pitch_ref_rad,roll_ref_rad,", 0), 0u) << line;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(f, line)) {
+    std::vector<double> r;
+    std::size_t pos = 0;
+    for (int c = 0; c < 7; ++c) {
+      const std::size_t next = line.find(',', pos);
+      r.push_back(std::stod(line.substr(pos, next - pos)));
+      pos = next + 1;
+    }
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 nlohmann::json metrics(const std::string& dir) {
@@ -44,6 +68,13 @@ TEST(TrajectoryAcceptance, FigureEightFromItsCsvTracksWithinTenPercentOfTheAnaly
   const std::string common = kSim + " --config " + kConfig + " --controller nmpc-ekf --disturbance default";
   ASSERT_EQ(run(common + " --scenario figure8 --out " + kDir + "/analytic", out), 0) << out;
   ASSERT_EQ(run(common + " --trajectory " + csv + " --out " + kDir + "/file", out), 0) << out;
+  // Both flew the same path: the logged references agree to the log's 6 significant digits.
+  const auto ra = reference_columns(kDir + "/analytic"), rf = reference_columns(kDir + "/file");
+  ASSERT_EQ(ra.size(), rf.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ra.size(); ++i)
+    for (std::size_t c = 0; c < 7; ++c) worst = std::max(worst, std::abs(ra[i][c] - rf[i][c]));
+  EXPECT_LT(worst, 2e-5) << "largest difference of t, x/y/z_ref [m], yaw/pitch/roll_ref [rad]";
   const nlohmann::json a = metrics(kDir + "/analytic"), f = metrics(kDir + "/file");
   EXPECT_EQ(f["scenario"], "trajectory:" + csv);
   EXPECT_EQ(f["controller"], "nmpc-ekf");
