@@ -2,6 +2,8 @@
 
 #include "app/ops/command_text.hpp"
 
+#include <exception>
+
 namespace omav::ops {
 
 namespace {
@@ -37,10 +39,14 @@ std::string OperatorServer::handle_line(std::string_view line, const drivers::op
     } else if (!command_) {
       reply = refusal_text(wire::kUnavailable, "no command handler is connected") + "\n";
     } else {
-      flight::CommandReply r = command_(c);
-      if (r.id == 0) r.id = c.id;
-      if (r.verb == flight::OperatorVerb::kNone) r.verb = c.verb;
-      reply = reply_text(r) + "\n";
+      try {
+        flight::CommandReply r = command_(c);
+        if (r.id == 0) r.id = c.id;
+        if (r.verb == flight::OperatorVerb::kNone) r.verb = c.verb;
+        reply = reply_text(r) + "\n";
+      } catch (const std::exception& e) {
+        reply = refusal_text(wire::kUnavailable, std::string("the command handler failed: ") + e.what()) + "\n";
+      }
     }
   }
   if (reply.empty() || reply.back() != '\n') reply += '\n';
