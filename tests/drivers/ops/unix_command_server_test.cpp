@@ -426,16 +426,27 @@ TEST(UnixCommandServer, ThreadRunsSchedOtherEvenWhenStartedFromAFifoThread) {
   std::atomic<int> policy{-1};
   dops::UnixCommandServer s;
   std::string err;
-  ASSERT_TRUE(s.start(params_for(d.file("fc.sock")),
+  bool started = false, fifo = false;
+  // start() from a SCHED_FIFO thread: the server thread would inherit FIFO without its own
+  // pthread_setschedparam(SCHED_OTHER).
+  std::thread starter([&] {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+    if (!fifo) return;
+    started = s.start(params_for(d.file("fc.sock")),
                       [&](std::string_view, const dops::PeerCredentials&) {
                         int pol = 0;
-                        sched_param sp{};
-                        pthread_getschedparam(pthread_self(), &pol, &sp);
+                        sched_param q{};
+                        pthread_getschedparam(pthread_self(), &pol, &q);
                         policy = pol;
                         return std::string("ok");
                       },
-                      &err))
-      << err;
+                      &err);
+  });
+  starter.join();
+  if (!fifo) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs CAP_SYS_NICE or RLIMIT_RTPRIO): not checked";
+  ASSERT_TRUE(started) << err;
   ASSERT_EQ(dops::request(d.file("fc.sock"), "x", 2.0).status, dops::RequestStatus::kOk);
   EXPECT_EQ(policy.load(), SCHED_OTHER);
 }
