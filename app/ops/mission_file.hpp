@@ -43,6 +43,25 @@ class MissionError : public std::runtime_error {
   std::string reason_;
 };
 
+/// Plays a loaded mission against the run's clock: each command once, in file order, as soon
+/// as the clock reaches its time. noexcept, no heap (the simulation loop may call it every step).
+class MissionCursor {
+ public:
+  explicit MissionCursor(const std::vector<MissionCommand>& mission) noexcept : m_(&mission) {}
+  /// The next command whose time is <= t_s (and advance past it), or nullptr. Call in a loop
+  /// to get every command due at t_s.
+  const MissionCommand* next_due(double t_s) noexcept {
+    if (i_ >= m_->size() || (*m_)[i_].t_s > t_s) return nullptr;
+    return &(*m_)[i_++];
+  }
+  bool done() const noexcept { return i_ >= m_->size(); }
+  std::size_t issued() const noexcept { return i_; }
+
+ private:
+  const std::vector<MissionCommand>* m_;
+  std::size_t i_{0};
+};
+
 /// Load and check a mission file; throws MissionError naming the file, the line and why.
 std::vector<MissionCommand> load_mission(const std::string& path);
 /// The same checks on a text; `path` names it in messages and gives the folder `track`

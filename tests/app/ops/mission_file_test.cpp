@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/ops/mission_file.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 namespace ops = omav::ops;
 namespace fs = std::filesystem;
@@ -138,4 +139,25 @@ TEST(MissionFile, FileLevelErrorsAndLimits) {
     EXPECT_EQ(std::string(e.what()), "/tmp/omav_no_such_mission.txt: cannot read: no such regular file");
     EXPECT_EQ(e.line(), 0);
   }
+}
+
+TEST(MissionCursor, IssuesEachCommandOnceWhenItsTimeComesWithoutHeap) {
+  const auto m = ops::parse_mission("0 arm\n1 takeoff\n1 hold\n2.5 land\n", "/tmp/x.mission");
+  ops::MissionCursor cur(m);
+  const omav::test::HeapGuard heap;
+  EXPECT_EQ(cur.next_due(0.0)->command.verb, OperatorVerb::kArm);
+  EXPECT_EQ(cur.next_due(0.0), nullptr);
+  EXPECT_EQ(cur.next_due(0.999), nullptr);
+  EXPECT_EQ(cur.next_due(1.0)->command.verb, OperatorVerb::kTakeoff);  // equal times: file order
+  EXPECT_EQ(cur.next_due(1.0)->command.verb, OperatorVerb::kHold);
+  EXPECT_EQ(cur.next_due(1.0), nullptr);
+  EXPECT_FALSE(cur.done());
+  const auto* last = cur.next_due(10.0);  // a late clock still gets it, once
+  ASSERT_NE(last, nullptr);
+  EXPECT_EQ(last->command.verb, OperatorVerb::kLand);
+  EXPECT_EQ(last->line, 4);
+  EXPECT_EQ(cur.next_due(100.0), nullptr);
+  EXPECT_TRUE(cur.done());
+  EXPECT_EQ(cur.issued(), 4u);
+  EXPECT_EQ(heap.count(), 0u);
 }

@@ -2,6 +2,7 @@
 // lines and clients, file mode, stale-socket replacement, cleanup on stop.
 #include <gtest/gtest.h>
 
+#include <grp.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -190,6 +191,38 @@ TEST(UnixCommandServer, ClientWithoutWritePermissionCannotCommand) {
   EXPECT_EQ(r.status, dops::RequestStatus::kConnectFailed);
   EXPECT_NE(r.error.find("Permission denied"), std::string::npos) << r.error;
   EXPECT_TRUE(h.seen().empty());
+}
+
+TEST(UnixCommandServer, SocketGroupIsAppliedOrAnUnknownGroupRefused) {
+  TempDir d;
+  EchoHandler h;
+  auto p = params_for(d.file("fc.sock"));
+  p.socket_group = "omav_no_such_group_x";
+  dops::UnixCommandServer s;
+  std::string err;
+  EXPECT_FALSE(s.start(p, h.fn(), &err));
+  EXPECT_NE(err.find("socket_group 'omav_no_such_group_x' is not a group of this system"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(p.socket_path));
+  // A group other than our primary one, where we may chown to it (root: any; else a
+  // supplementary group).
+  gid_t target = static_cast<gid_t>(-1);
+  if (::geteuid() == 0) {
+    target = ::getgid() == 1 ? 2 : 1;  // daemon or bin
+  } else {
+    gid_t groups[64];
+    const int n = ::getgroups(64, groups);
+    for (int i = 0; i < n; ++i)
+      if (groups[i] != ::getegid()) target = groups[i];
+  }
+  if (target == static_cast<gid_t>(-1)) GTEST_SKIP() << "no second group to chown to: group not checked";
+  const group* g = ::getgrgid(target);
+  ASSERT_NE(g, nullptr);
+  p.socket_group = g->gr_name;
+  ASSERT_TRUE(s.start(p, h.fn(), &err)) << err;
+  struct stat st {};
+  ASSERT_EQ(::lstat(p.socket_path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_gid, target);
+  EXPECT_EQ(st.st_mode & 0777u, 0660u);
 }
 
 TEST(UnixCommandServer, StaleSocketFileIsReplaced) {
