@@ -206,6 +206,17 @@ ekf:
     force_N: 1.0                         # 3 N made d̂ jump in ~30 ms at start: tilt-rate spike
     torque_Nm: 0.2
 
+# Operator interface (omav_fc, issue 12; docs/operator-protocol.md): omav_ctl sends one
+# command line per connection to this Unix socket. Whoever may write the socket file may
+# command the vehicle: its mode and group decide it (others never get write: refused).
+operator:
+  socket_path: /run/omav/omav_fc.sock   # absolute, <= 107 bytes; its folder must exist
+  socket_mode: 0660                      # octal; owner rw required, no write for others
+  socket_group: ""                       # group of the socket file; "" = omav_fc's group
+  max_clients: 4                         # connections served at once; more: too_many_clients
+  max_line_bytes: 512                    # a longer request line: line_too_long, closed
+  client_timeout_s: 5.0                  # no complete line within this: timeout, closed
+
 # NMPC (paper section III-B, eq. 9-15; issue 3). Real-time iteration, multiple shooting,
 # Riccati interior-point QP. Weights are the diagonals of Q (on h of eq. 12: wrench minus its
 # feed-forward, position, world velocity, q_err of eq. 13, body rate) and R (wrench rates).
@@ -237,14 +248,3 @@ nmpc:
   qp_max_iterations: 25
   qp_tolerance: 1.0e-6
   qp_warm_start_min: 1.0e-8              # floor on warm-started slacks/multipliers
-
-# Operator interface (omav_fc, issue 12; docs/operator-protocol.md): omav_ctl sends one
-# command line per connection to this Unix socket. Whoever may write the socket file may
-# command the vehicle: its mode and group decide it (others never get write: refused).
-operator:
-  socket_path: /run/omav/omav_fc.sock   # absolute, <= 107 bytes; its folder must exist
-  socket_mode: 0660                      # octal; owner rw required, no write for others
-  socket_group: ""                       # group of the socket file; "" = omav_fc's group
-  max_clients: 4                         # connections served at once; more: too_many_clients
-  max_line_bytes: 512                    # a longer request line: line_too_long, closed
-  client_timeout_s: 5.0                  # no complete line within this: timeout, closed
