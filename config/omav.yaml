@@ -234,4 +234,9 @@ nmpc:
   actuator_lead_s: 0.025                 # interpolate: steer to f + lead·ḟ (rotor/servo lag)
   qp_max_iterations: 25
   qp_tolerance: 1.0e-6
-  qp_warm_start_min: 1.0e-8              # floor on warm-started slacks/multipliers
+  qp_warm_start_min: 1.0e-8              # floor on warm-started multipliers of inactive bounds
+  qp_warm_start_slack_min: 1.0           # warm start: bounds with a smaller slack re-open to it
+  qp_warm_start_near_min: 1.0e-3         # ... with their multipliers raised to >= this
+  qp_feedback_budget_us: 200.0           # feedback QP time budget (0: none); needs a clock set
+                                         # by the app (NmpcController::set_clock), else only
+                                         # qp_max_iterations bounds the feedback

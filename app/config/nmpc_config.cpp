@@ -78,6 +78,16 @@ nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_li
   p.qp_tolerance = n.in_range("qp_tolerance", 1e-12, 1e-2);
   p.qp_warm_start_min =
       n.has("qp_warm_start_min") ? n.in_range("qp_warm_start_min", 1e-12, 1.0) : 1e-8;
+  const nmpc::NmpcParams d;
+  p.qp_warm_start_slack_min = n.has("qp_warm_start_slack_min")
+                                  ? n.in_range("qp_warm_start_slack_min", 1e-12, 1e3)
+                                  : d.qp_warm_start_slack_min;
+  p.qp_warm_start_near_min = n.has("qp_warm_start_near_min")
+                                 ? n.in_range("qp_warm_start_near_min", 1e-12, 1.0)
+                                 : d.qp_warm_start_near_min;
+  p.qp_feedback_budget_us = n.has("qp_feedback_budget_us")
+                                ? n.in_range("qp_feedback_budget_us", 0.0, 1e6)
+                                : d.qp_feedback_budget_us;
   return p;
 }
 
@@ -93,7 +103,8 @@ KeyField nmpc_keys() {
                                              value("torque_rate_max_B_Nm_s")})),
                       value("terminal_care"), value("sqp_iterations"), value("apply"),
                       value("qp_max_iterations"), value("actuator_lead_s"), value("qp_tolerance"),
-                      value("qp_warm_start_min")}));
+                      value("qp_warm_start_min"), value("qp_warm_start_slack_min"),
+                      value("qp_warm_start_near_min"), value("qp_feedback_budget_us")}));
 }
 
 }  // namespace omav::config

@@ -30,10 +30,18 @@ class NmpcController final : public WrenchController {
   const NmpcInfo& last_info() const noexcept { return info_; }
   const NmpcSolverBase& solver() const noexcept { return *solver_; }
   const NmpcParams& params() const noexcept { return params_; }
-  /// Counters: solves that did not converge / failed / had invalid input.
+  /// Clock of the feedback deadline (params().qp_feedback_budget_us), see
+  /// NmpcSolverBase::set_clock. Start-up only.
+  void set_clock(double (*now_us)(void* ctx) noexcept, void* ctx) noexcept {
+    solver_->set_clock(now_us, ctx);
+  }
+  /// Counters: solves that did not converge (ended early: iteration cap or time budget) /
+  /// failed / had invalid input; deadline_count() ⊆ not_converged_count() are the solves the
+  /// time budget ended.
   unsigned not_converged_count() const noexcept { return n_not_converged_; }
   unsigned failed_count() const noexcept { return n_failed_; }
   unsigned invalid_count() const noexcept { return n_invalid_; }
+  unsigned deadline_count() const noexcept { return n_deadline_; }
 
  private:
   NmpcController(const NmpcParams& p, std::unique_ptr<NmpcSolverBase> s)
@@ -48,7 +56,7 @@ class NmpcController final : public WrenchController {
   NmpcInfo info_;
   WrenchTrajectory last_out_;
   Vec6 last_f0_{Vec6::Zero()}, last_u0_{Vec6::Zero()};  // last prediction: f_0, u_0 at t0
-  unsigned n_not_converged_{0}, n_failed_{0}, n_invalid_{0};
+  unsigned n_not_converged_{0}, n_failed_{0}, n_invalid_{0}, n_deadline_{0};
 };
 
 }  // namespace omav::nmpc

@@ -49,7 +49,16 @@ struct NmpcParams {
   double actuator_lead_s{0.0};
   int qp_max_iterations{25};
   double qp_tolerance{1e-6};    // KKT tolerance of the QP (stationarity, equality, s·λ)
-  double qp_warm_start_min{1e-8};  // warm start: slacks and multipliers raised to ≥ this
+  double qp_warm_start_min{1e-8};  // warm start: multipliers raised to ≥ this
+  // Warm start: bounds with a slack below this (N, N·m, N/s, N·m/s: the bounds' units) are
+  // re-opened to it. Chosen by measurement (docs/nmpc-measurements.md): the old single floor
+  // 1e-8 needed more interior-point iterations than a cold start when the active set moved.
+  double qp_warm_start_slack_min{1.0};
+  double qp_warm_start_near_min{1e-3};  // multiplier floor of the bounds re-opened so
+  // Deadline of feedback(): time budget of the QP solve [µs] (0: none; needs a clock, see
+  // NmpcSolverBase::set_clock). Together with qp_max_iterations it bounds the latency; an
+  // early exit applies the best iterate made feasible for the boxes and is counted.
+  double qp_feedback_budget_us{0.0};
 };
 
 }  // namespace omav::nmpc

@@ -23,6 +23,9 @@ NmpcSolver<N>::NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb)
   o.max_iterations = p.qp_max_iterations;
   o.tol_stationarity = o.tol_equality = o.tol_complementarity = p.qp_tolerance;
   o.warm_start_min = p.qp_warm_start_min;
+  o.warm_start_slack_min = p.qp_warm_start_slack_min;
+  o.warm_start_near_min = p.qp_warm_start_near_min;
+  deadline_.budget_us = p.qp_feedback_budget_us;
   ipm_.set_options(o);
   qp_.set_zero();
   for (auto& x : xs_) x = pack_state(hover_wrench(rb, Quat::Identity()), RigidBodyState{});
@@ -158,7 +161,8 @@ NmpcInfo NmpcSolver<N>::feedback(const VecX& x0_in) noexcept {
   qp_.x0 = x0 - xs_[0];
   // Warm start prepared in linearise(): zero deviation, previous multipliers, first
   // factorisation done.
-  info.qp = ipm_.solve(qp_, sol_, qp::WarmStart::kPrepared);
+  info.qp = ipm_.solve(qp_, sol_, qp::WarmStart::kPrepared, deadline_);
+  if (info.qp.early_exit) make_wrench_consistent();
   bool finite = info.qp.status != qp::QpStatus::kNumericalFailure;
   for (int k = 0; finite && k <= N; ++k) finite = sol_.x[idx(k)].allFinite();
   for (int k = 0; finite && k < N; ++k) finite = sol_.u[idx(k)].allFinite();
@@ -182,6 +186,34 @@ NmpcInfo NmpcSolver<N>::feedback(const VecX& x0_in) noexcept {
   info.status = info.qp.status == qp::QpStatus::kSolved ? NmpcStatus::kOk
                                                         : NmpcStatus::kQpNotConverged;
   return info;
+}
+
+// After an early QP exit the solver has clamped Δu_k and Δx_k onto their boxes separately;
+// the wrench states are pure integrators of u (ḟ = u_f, τ̇ = u_τ: rows f, τ of the
+// discretised model are f_{k+1} = f_k + Δt·u_k + b_k), so re-integrate them from the clamped
+// rates and, where that would leave the wrench box (eq. 15), lower the rate to what reaches
+// the bound, still inside its own box (eq. 14). Only if the box pair is infeasible from the
+// shifted start (a gap b_k larger than the rate allows) is f_{k+1} clamped alone (a gap the
+// next iteration closes). The applied f_0 + u_0 t then stays inside both boxes.
+template <int N>
+void NmpcSolver<N>::make_wrench_consistent() noexcept {
+  for (int k = 0; k < N; ++k) {
+    const auto i = idx(k);
+    for (int j = 0; j < 6; ++j) {
+      const double bjj = qp_.B[i](j, j);  // Δt (from the integrator rows of the RK4 map)
+      const double base = sol_.x[i](j) + qp_.b[i](j);
+      double u = std::fmin(std::fmax(sol_.u[i](j), qp_.u_lb[i](j)), qp_.u_ub[i](j));
+      double f = base + bjj * u;
+      const double lo = qp_.x_lb[i + 1](j), hi = qp_.x_ub[i + 1](j);
+      if (bjj > 0.0 && (f < lo || f > hi)) {
+        u = ((f < lo ? lo : hi) - base) / bjj;
+        u = std::fmin(std::fmax(u, qp_.u_lb[i](j)), qp_.u_ub[i](j));
+        f = base + bjj * u;
+      }
+      sol_.u[i](j) = u;
+      sol_.x[i + 1](j) = std::fmin(std::fmax(f, lo), hi);
+    }
+  }
 }
 
 template class NmpcSolver<10>;

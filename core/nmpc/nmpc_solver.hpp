@@ -28,7 +28,8 @@ namespace omav::nmpc {
 
 enum class NmpcStatus : std::uint8_t {
   kOk = 0,
-  kQpNotConverged,  // QP iteration limit: the (finite) last iterate was applied
+  kQpNotConverged,  // QP ended early (iteration cap or time budget, see qp.status): the
+                    // last iterate, made feasible for the boxes, was applied
   kQpFailed,        // QP failed or produced non-finite values: shifted previous solution kept
   kInvalidInput,    // x0 not finite: nothing changed
 };
@@ -66,6 +67,10 @@ class NmpcSolverBase {
   /// Feedback phase: solve the QP for the measured x0 and update the trajectory.
   /// Real-time safe: noexcept, no allocation, no blocking.
   virtual NmpcInfo feedback(const VecX& x0) noexcept = 0;
+  /// Clock of the feedback time budget (params.qp_feedback_budget_us), monotonic, µs; null:
+  /// no time budget (the iteration cap still holds). Start-up only; `now_us` must be
+  /// real-time safe.
+  virtual void set_clock(double (*now_us)(void* ctx) noexcept, void* ctx) noexcept = 0;
   virtual const VecX& x(int k) const noexcept = 0;
   virtual const VecU& u(int k) const noexcept = 0;
   virtual double t0() const noexcept = 0;
@@ -91,6 +96,10 @@ class NmpcSolver final : public NmpcSolverBase {
   void prepare(double t0_next_s, const Reference& ref) noexcept override;
   void linearise() noexcept override;
   NmpcInfo feedback(const VecX& x0) noexcept override;
+  void set_clock(double (*now_us)(void* ctx) noexcept, void* ctx) noexcept override {
+    deadline_.now_us = now_us;
+    deadline_.ctx = ctx;
+  }
   const VecX& x(int k) const noexcept override { return xs_[idx(k)]; }
   const VecU& u(int k) const noexcept override { return us_[idx(k)]; }
   double t0() const noexcept override { return t0_; }
@@ -105,6 +114,7 @@ class NmpcSolver final : public NmpcSolverBase {
  private:
   static constexpr std::size_t idx(int k) noexcept { return static_cast<std::size_t>(k); }
   void evaluate_reference() noexcept;
+  void make_wrench_consistent() noexcept;
 
   NmpcParams params_;
   ModelParams model_;
@@ -119,6 +129,7 @@ class NmpcSolver final : public NmpcSolverBase {
   Qp qp_;
   QpSolution sol_;
   QpSolver ipm_;
+  qp::QpDeadline deadline_;
   Rk4Workspace rk4_;
 };
 

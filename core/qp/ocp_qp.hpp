@@ -74,8 +74,9 @@ struct OcpQpSolution {
 
 enum class QpStatus : std::uint8_t {
   kSolved = 0,        // all KKT residuals below tolerance
-  kMaxIterations,     // iteration limit reached; iterate is the last one
+  kMaxIterations,     // iteration cap reached: early exit, primal projected onto the boxes
   kNumericalFailure,  // NaN/Inf or a non-positive-definite reduced Hessian
+  kDeadline,          // time budget ended: early exit, primal projected onto the boxes
 };
 
 inline const char* to_string(QpStatus s) noexcept {
@@ -83,6 +84,7 @@ inline const char* to_string(QpStatus s) noexcept {
     case QpStatus::kSolved: return "solved";
     case QpStatus::kMaxIterations: return "max_iterations";
     case QpStatus::kNumericalFailure: return "numerical_failure";
+    case QpStatus::kDeadline: return "deadline";
   }
   return "unknown";
 }
@@ -93,7 +95,25 @@ struct QpOptions {
   double tol_equality{1e-8};        // ∞-norm of dynamics and bound (z − lb − s) residuals
   double tol_complementarity{1e-8}; // max over bounds of s·λ
   double step_fraction{0.995};      // fraction-to-boundary τ
-  double warm_start_min{1e-4};      // warm start: slacks and multipliers pushed to ≥ this
+  double warm_start_min{1e-4};      // warm start: multipliers pushed to ≥ this
+  // Warm start: slacks pushed to ≥ this (in the bound's unit). A slack that was ~0 at the
+  // previous solution (an active bound) would block every step once the active set moves
+  // (fraction-to-boundary); re-opening it to a modest value lets the Newton step move the
+  // bound's primal freely while the infeasible-start residual z − lb − s is removed.
+  // ≤ warm_start_min (with warm_start_near_min ≤ warm_start_min) reproduces the old single
+  // floor on slacks and multipliers.
+  double warm_start_slack_min{1e-4};
+  double warm_start_near_min{1e-4};  // warm start: multiplier floor of those re-opened bounds
+};
+
+/// Optional time budget of one solve(). Core has no clock: `now_us` is injected (a monotonic
+/// clock of the caller's choice, µs). solve() stops before an iteration when the time spent
+/// plus the longest iteration so far would exceed `budget_us`. Not owned; must outlive solve().
+struct QpDeadline {
+  double (*now_us)(void* ctx) noexcept{nullptr};
+  void* ctx{nullptr};
+  double budget_us{0.0};  // ≤ 0: no budget
+  bool active() const noexcept { return now_us != nullptr && budget_us > 0.0; }
 };
 
 struct QpInfo {
@@ -102,6 +122,9 @@ struct QpInfo {
   double res_stationarity{0.0};
   double res_equality{0.0};
   double res_complementarity{0.0};
+  // kMaxIterations/kDeadline: the residuals above are those of the last interior iterate;
+  // its primal (x, u) was then projected onto the boxes, so every bound holds exactly.
+  bool early_exit{false};
   double kkt_residual() const noexcept {
     double m = res_stationarity > res_equality ? res_stationarity : res_equality;
     return m > res_complementarity ? m : res_complementarity;

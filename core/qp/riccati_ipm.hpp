@@ -50,8 +50,14 @@ class RiccatiIpm {
 
   /// Solve `qp`, writing the iterate to `sol`. Real-time safe: noexcept, no allocation, no
   /// blocking; cost bounded by options().max_iterations Riccati factorisations.
-  QpInfo solve(const Qp& qp, Solution& sol, WarmStart ws) noexcept {
+  /// With `deadline` active the solve also ends early when the budget would be exceeded
+  /// (status kDeadline); on either early exit the primal is projected onto the boxes.
+  QpInfo solve(const Qp& qp, Solution& sol, WarmStart ws,
+               const QpDeadline& deadline = QpDeadline{}) noexcept {
     QpInfo info;
+    const bool timed = deadline.active();
+    const double t_start = timed ? deadline.now_us(deadline.ctx) : 0.0;
+    double t_last = t_start, t_iter_max = 0.0;
     const bool pre = ws == WarmStart::kPrepared && prepared_;
     prepared_ = false;
     if (!pre) {
@@ -74,8 +80,16 @@ class RiccatiIpm {
         sol.valid = true;
         return info;
       }
-      if (it >= opt_.max_iterations) {
-        info.status = QpStatus::kMaxIterations;
+      if (timed && it > 0) {
+        const double t = deadline.now_us(deadline.ctx);
+        t_iter_max = std::fmax(t_iter_max, t - t_last);
+        t_last = t;
+      }
+      if (it >= opt_.max_iterations ||
+          (timed && it > 0 && t_last - t_start + t_iter_max > deadline.budget_us)) {
+        info.status = it >= opt_.max_iterations ? QpStatus::kMaxIterations : QpStatus::kDeadline;
+        info.early_exit = true;
+        project_primal(sol);
         sol.valid = true;
         return info;
       }
@@ -165,25 +179,36 @@ class RiccatiIpm {
       for (int k = 0; k <= N; ++k) sol.x[idx(k)].setZero();
     }
     sol.x[0] = qp.x0;
-    const double thr = warm ? opt_.warm_start_min : 1.0;
+    // Cold: s = max(slack, 1), λ = 1. Warm (re-centring rule, chosen by measurement, see
+    // QpOptions): a bound whose slack is below warm_start_slack_min (active or nearly so at
+    // the previous solution) is re-opened to that slack with its multiplier raised to
+    // ≥ warm_start_near_min; a bound farther away keeps its slack and its multiplier
+    // (≥ warm_start_min), so inactive boxes add no complementarity.
+    const double lam_far = warm ? opt_.warm_start_min : 1.0;
+    const double s_near = warm ? std::fmax(opt_.warm_start_slack_min, opt_.warm_start_min) : 1.0;
+    const double lam_near = warm ? std::fmax(opt_.warm_start_near_min, opt_.warm_start_min) : 1.0;
+    auto start = [&](double slack, double lam_prev, double& s, double& l) noexcept {
+      const double lp = warm ? lam_prev : 1.0;
+      if (slack < s_near) {
+        s = s_near;
+        l = lp > lam_near ? lp : lam_near;
+      } else {
+        s = slack;
+        l = lp > lam_far ? lp : lam_far;
+      }
+    };
     for (int k = 0; k <= N; ++k) {
       const auto i = idx(k);
       const VecZ z = z_of(sol, k);
       for (int j = 0; j < NZ; ++j) {
         if (m_l_[i](j) > 0.0) {
-          const double s = z(j) - lb_[i](j);
-          sol.s_lb[i](j) = s > thr ? s : thr;
-          const double l = warm ? sol.lam_lb[i](j) : 1.0;
-          sol.lam_lb[i](j) = l > thr ? l : thr;
+          start(z(j) - lb_[i](j), sol.lam_lb[i](j), sol.s_lb[i](j), sol.lam_lb[i](j));
         } else {
           sol.s_lb[i](j) = 1.0;
           sol.lam_lb[i](j) = 0.0;
         }
         if (m_u_[i](j) > 0.0) {
-          const double s = ub_[i](j) - z(j);
-          sol.s_ub[i](j) = s > thr ? s : thr;
-          const double l = warm ? sol.lam_ub[i](j) : 1.0;
-          sol.lam_ub[i](j) = l > thr ? l : thr;
+          start(ub_[i](j) - z(j), sol.lam_ub[i](j), sol.s_ub[i](j), sol.lam_ub[i](j));
         } else {
           sol.s_ub[i](j) = 1.0;
           sol.lam_ub[i](j) = 0.0;
@@ -328,6 +353,21 @@ class RiccatiIpm {
       }
     }
     return a;
+  }
+
+  // Early exit: clamp the primal (u_k, x_k for k ≥ 1) onto the boxes, so that whatever is
+  // applied respects every hard bound; the dynamics residual stays (reported in QpInfo).
+  void project_primal(Solution& sol) const noexcept {
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      for (int j = 0; j < NZ; ++j) {
+        const bool u_part = j < NU;
+        if (u_part ? k == N : k == 0) continue;
+        double& v = u_part ? sol.u[i](j) : sol.x[i](j - NU);
+        if (m_l_[i](j) > 0.0 && v < lb_[i](j)) v = lb_[i](j);
+        if (m_u_[i](j) > 0.0 && v > ub_[i](j)) v = ub_[i](j);
+      }
+    }
   }
 
   void take_step(Solution& sol, double a) const noexcept {

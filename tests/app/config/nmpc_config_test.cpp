@@ -38,6 +38,10 @@ TEST(NmpcConfig, ShippedSectionIsThePapersSetup) {
   EXPECT_DOUBLE_EQ(p.dt_s, 0.05);
   EXPECT_EQ(p.sqp_iterations, 1);
   EXPECT_EQ(p.apply, nmpc::ApplyMode::kInterpolate);
+  // Issue 14: the QP's warm-start rule and feedback deadline as shipped.
+  EXPECT_DOUBLE_EQ(p.qp_warm_start_slack_min, 1.0);
+  EXPECT_DOUBLE_EQ(p.qp_warm_start_near_min, 1e-3);
+  EXPECT_DOUBLE_EQ(p.qp_feedback_budget_us, 200.0);
   EXPECT_TRUE(p.terminal_care);
   // Force/torque bounds default to the vehicle's wrench limits, symmetric.
   EXPECT_EQ(p.f_max_B_N, Vec3(40.0, 40.0, 90.0));
@@ -95,6 +99,12 @@ TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
                "a number in [0, 0.05]");
   expect_error(edit(t, "^  qp_warm_start_min:", "  qp_warm_start_min: 0"),
                "nmpc.qp_warm_start_min", "a number in [1e-12, 1]");
+  expect_error(edit(t, "^  qp_warm_start_slack_min:", "  qp_warm_start_slack_min: -1"),
+               "nmpc.qp_warm_start_slack_min", "a number in [1e-12, 1000]");
+  expect_error(edit(t, "^  qp_warm_start_near_min:", "  qp_warm_start_near_min: 2"),
+               "nmpc.qp_warm_start_near_min", "a number in [1e-12, 1]");
+  expect_error(edit(t, "^  qp_feedback_budget_us:", "  qp_feedback_budget_us: -5"),
+               "nmpc.qp_feedback_budget_us", "a number in [0, 1e+06]");
   expect_error(edit(t, "^  terminal_care:", "  terminal_care: maybe"), "nmpc.terminal_care",
                "true or false");
   expect_error(edit(t, "^  sqp_iterations:", "  sqp_iterations: 0"), "nmpc.sqp_iterations",

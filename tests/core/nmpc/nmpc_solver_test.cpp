@@ -286,18 +286,22 @@ struct LoopResult {
   double max_fdot, max_taudot;
   Vec3 max_f_N, max_tau_Nm;
   unsigned failures;
+  unsigned early_exits;     // ticks whose QP ended early (cap or budget)
+  unsigned deadline_exits;  // of which by the time budget
 };
 
-LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
-                       const Vec3& f_max = Vec3(40.0, 40.0, 90.0)) {
+struct NoTick {
+  void operator()(const NmpcController&) const {}
+};
+
+// `on_tick(controller)` runs after every compute(); `setup` may set the deadline clock.
+template <class OnTick = NoTick>
+LoopResult closed_loop_with(const NmpcParams& p, double duration_s, OnTick&& on_tick = {},
+                            void (*setup)(NmpcController&) = nullptr) {
   const RigidBodyParams rb = body();
-  NmpcParams p = params();
-  p.apply = mode;
-  p.actuator_lead_s = lead_s;
-  p.f_max_B_N = f_max;
-  p.f_min_B_N = -f_max;
   auto c = NmpcController::create(p, rb);
   EXPECT_TRUE(c);
+  if (setup != nullptr) setup(*c);
   const HarmonicReference ref = figure_eight();
   RigidBodyState s;
   s.p_W_m = Vec3(0.0, 0.0, 1.0);
@@ -319,7 +323,10 @@ LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
     in.x = s;
     in.w_applied = w_applied;
     in.ref = &ref;
-    if (c->compute(in, traj) != ControllerStatus::kOk) ++res.failures;
+    const ControllerStatus st = c->compute(in, traj);
+    if (st == ControllerStatus::kNotConverged) ++res.early_exits;
+    else if (st != ControllerStatus::kOk) ++res.failures;
+    on_tick(*c);  // must not allocate either (it is inside the guard)
     c->prepare(t + 0.01);
     for (int j = 0; j < 10; ++j) {
       const double tj = t + 0.001 * j;
@@ -348,7 +355,20 @@ LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
   EXPECT_EQ(heap, 0u);  // compute() and prepare() of every tick, the first (reset) included
   res.rmse_p_m = (se_p / n).cwiseSqrt();
   res.rmse_euler_rad = (se_e / n).cwiseSqrt();
+  res.deadline_exits = c->deadline_count();
   return res;
+}
+
+LoopResult closed_loop(ApplyMode mode, double duration_s, double lead_s = 0.0,
+                       const Vec3& f_max = Vec3(40.0, 40.0, 90.0)) {
+  NmpcParams p = params();
+  p.apply = mode;
+  p.actuator_lead_s = lead_s;
+  p.f_max_B_N = f_max;
+  p.f_min_B_N = -f_max;
+  LoopResult r = closed_loop_with(p, duration_s);
+  r.failures += r.early_exits;  // these tests ask for a converged QP on every tick
+  return r;
 }
 
 TEST(NmpcController, ClosedLoopFigureEightOnTheRigidBodyTracksToMillimetres) {
@@ -459,6 +479,122 @@ TEST(NmpcController, ActuatorLeadKeepsTheCommandContinuousAndLeadsTheRamp) {
   }
   EXPECT_LE(max_jump, 1e-12);
   EXPECT_LE(lead_err, 0.05);  // N, against a wrench of ~44 N changing at up to ~15 N/s
+}
+
+
+// ---- Issue 14: the rate-bound figure eight (ḟ ≤ 8 N/s is active on most ticks).
+NmpcParams rate_bound_params() {
+  NmpcParams p = params();
+  p.fdot_max_B_N_s = Vec3::Constant(8.0);
+  return p;
+}
+
+// Re-solves every tick's QP (exactly the one feedback() solved, x0 included) from a cold
+// start with a second solver of the same options, and compares iteration counts.
+struct ColdStartComparison {
+  using Solver = NmpcSolver<20>;
+  explicit ColdStartComparison(const NmpcParams& p) {
+    qp::QpOptions o;
+    o.max_iterations = p.qp_max_iterations;
+    o.tol_stationarity = o.tol_equality = o.tol_complementarity = p.qp_tolerance;
+    ipm = std::make_unique<Solver::QpSolver>(o);
+  }
+  void operator()(const NmpcController& c) {
+    const auto& s = dynamic_cast<const Solver&>(c.solver());
+    *qp = s.qp();
+    const qp::QpInfo cold = ipm->solve(*qp, *sol, qp::WarmStart::kCold);
+    const qp::QpInfo& warm = c.last_info().qp;
+    ++ticks;
+    cold_solved += cold.status == qp::QpStatus::kSolved;
+    warm_solved += warm.status == qp::QpStatus::kSolved;
+    if (warm.iterations > cold.iterations) ++warm_worse;
+    warm_total += warm.iterations;
+    cold_total += cold.iterations;
+    warm_max = std::max(warm_max, warm.iterations);
+    cold_max = std::max(cold_max, cold.iterations);
+    bound_active_ticks += warm.iterations > 1;
+  }
+  std::unique_ptr<Solver::Qp> qp = std::make_unique<Solver::Qp>();
+  std::unique_ptr<Solver::QpSolution> sol = std::make_unique<Solver::QpSolution>();
+  std::unique_ptr<Solver::QpSolver> ipm;
+  int ticks{0}, cold_solved{0}, warm_solved{0}, warm_worse{0}, warm_total{0}, cold_total{0};
+  int warm_max{0}, cold_max{0}, bound_active_ticks{0};
+};
+
+TEST(NmpcController, WarmStartNeverNeedsMoreQpIterationsThanAColdStartOnTheRateBoundFigureEight) {
+  const NmpcParams p = rate_bound_params();
+  ColdStartComparison cmp(p);
+  const LoopResult r = closed_loop_with(p, 20.0, cmp);
+  std::printf("8 N/s figure eight, %d ticks: QP iterations warm total %d max %d, cold total %d "
+              "max %d; warm > cold on %d ticks; %d ticks with > 1 iteration\n",
+              cmp.ticks, cmp.warm_total, cmp.warm_max, cmp.cold_total, cmp.cold_max,
+              cmp.warm_worse, cmp.bound_active_ticks);
+  EXPECT_EQ(r.failures, 0u);
+  EXPECT_EQ(r.early_exits, 0u);
+  EXPECT_EQ(cmp.ticks, 2000);
+  EXPECT_EQ(cmp.warm_solved, cmp.ticks);
+  EXPECT_EQ(cmp.cold_solved, cmp.ticks);  // the comparison is against converged cold solves
+  EXPECT_GT(cmp.bound_active_ticks, 100);  // the bound really moves the active set
+  EXPECT_GE(r.max_fdot, 8.0 * (1 - 1e-3));  // and it is reached
+  EXPECT_EQ(cmp.warm_worse, 0);
+  EXPECT_LT(cmp.warm_total, cmp.cold_total);
+}
+
+// Deterministic clock for the deadline: every reading advances by *ctx µs, i.e. the solver
+// sees every interior-point iteration take exactly that long.
+double g_fake_now_us = 0.0;
+double fake_clock(void* ctx) noexcept {
+  g_fake_now_us += *static_cast<double*>(ctx);
+  return g_fake_now_us;
+}
+double g_iteration_us = 100.0;
+void use_fake_clock(NmpcController& c) { c.set_clock(&fake_clock, &g_iteration_us); }
+
+void expect_every_bound_held(const LoopResult& r, const NmpcParams& p) {
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LE(r.max_f_N(j), p.f_max_B_N(j) * (1 + 1e-9)) << j;
+    EXPECT_LE(r.max_tau_Nm(j), p.tau_max_B_Nm(j) * (1 + 1e-9)) << j;
+  }
+  EXPECT_LE(r.max_fdot, p.fdot_max_B_N_s.maxCoeff() * (1 + 1e-9));
+  EXPECT_LE(r.max_taudot, p.taudot_max_B_Nm_s.maxCoeff() * (1 + 1e-9));
+}
+
+TEST(NmpcController, ForcedEarlyTerminationHoldsEveryBoundOverTheWholeRunAndDegradesGracefully) {
+  const NmpcParams p = rate_bound_params();
+  const LoopResult full = closed_loop_with(p, 20.0);
+  ASSERT_EQ(full.early_exits, 0u);
+  // Time budget 250 µs at 100 µs per iteration: at most 2 iterations per feedback.
+  NmpcParams pb = p;
+  pb.qp_feedback_budget_us = 250.0;
+  const LoopResult budget = closed_loop_with(pb, 20.0, NoTick{}, &use_fake_clock);
+  // Iteration cap 1: the harshest early exit, one interior-point iteration per tick.
+  NmpcParams pc = p;
+  pc.qp_max_iterations = 1;
+  const LoopResult cap = closed_loop_with(pc, 20.0);
+  for (const LoopResult* r : {&full, &budget, &cap}) {
+    std::printf("8 N/s: early exits %u (deadline %u), RMSE p [%.2f %.2f %.2f] mm, euler "
+                "[%.3f %.3f %.3f] deg, max |fdot| %.4f N/s, max |f| [%.2f %.2f %.2f] N\n",
+                r->early_exits, r->deadline_exits, 1e3 * r->rmse_p_m.x(), 1e3 * r->rmse_p_m.y(),
+                1e3 * r->rmse_p_m.z(), r->rmse_euler_rad.x() * 57.2958,
+                r->rmse_euler_rad.y() * 57.2958, r->rmse_euler_rad.z() * 57.2958, r->max_fdot,
+                r->max_f_N.x(), r->max_f_N.y(), r->max_f_N.z());
+  }
+  // Early termination really happened, and was counted as what ended it.
+  EXPECT_GT(budget.early_exits, 100u);
+  EXPECT_EQ(budget.deadline_exits, budget.early_exits);
+  EXPECT_GT(cap.early_exits, 100u);
+  EXPECT_EQ(cap.deadline_exits, 0u);
+  for (const LoopResult* r : {&budget, &cap}) {
+    EXPECT_EQ(r->failures, 0u);
+    expect_every_bound_held(*r, p);
+    // Stable and graceful: tracking within 2× the converged run's (+0.5 mm, +0.02°).
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_LE(r->rmse_p_m(j), 2.0 * full.rmse_p_m(j) + 5e-4) << j;
+      EXPECT_LE(r->rmse_euler_rad(j), 2.0 * full.rmse_euler_rad(j) + 0.02 / 57.2958) << j;
+    }
+    // |q| − 1 at the nodes: one unconverged step's drift more than the converged run's 1e-6.
+    EXPECT_LE(r->max_qnorm_err, 1e-5);
+  }
 }
 
 }  // namespace
