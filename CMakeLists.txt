@@ -19,6 +19,11 @@ option(OMAV_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
 set(OMAV_SANITIZE "" CACHE STRING "Sanitizers to enable: '' (none), 'address,undefined' or 'thread'")
 set_property(CACHE OMAV_SANITIZE PROPERTY STRINGS "" "address,undefined" "address" "undefined" "thread")
 option(OMAV_STATIC_LIBSTDCXX "Link libstdc++/libgcc statically (onboard deployment)" OFF)
+# Tuned build (issue 14): -march=native, i.e. the SIMD level of the build machine (AVX2/FMA or
+# AVX-512 on x86, the host's NEON/SVE on aarch64) for every target. The default build keeps
+# the generic baseline (x86-64: SSE2; aarch64: armv8-a NEON). Binaries of this build run only on
+# CPUs with the build machine's instruction set.
+option(OMAV_NATIVE "Build with -march=native (tuned for the build machine)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(OmavTargets)
@@ -29,6 +34,9 @@ find_package(Threads REQUIRED)
 if(OMAV_SANITIZE)
   add_compile_options(-fsanitize=${OMAV_SANITIZE} -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${OMAV_SANITIZE})
+endif()
+if(OMAV_NATIVE)
+  add_compile_options(-march=native)
 endif()
 if(OMAV_STATIC_LIBSTDCXX)
   add_link_options(-static-libstdc++ -static-libgcc)

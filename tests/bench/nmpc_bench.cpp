@@ -23,7 +23,7 @@ using Clock = std::chrono::steady_clock;
 
 // CPU time of this thread [µs]: what the step costs, without preemption by other processes
 // (the development machine is shared); wall-clock percentiles are reported next to it.
-double thread_cpu_us() {
+double thread_cpu_us() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
@@ -67,9 +67,14 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   p.horizon_steps = static_cast<int>(state.range(0));
   p.qp_warm_start_min = std::pow(10.0, -static_cast<double>(state.range(1)));
   if (state.range(2) > 0) p.fdot_max_B_N_s = Vec3::Constant(static_cast<double>(state.range(2)));
+  p.qp_feedback_budget_us = static_cast<double>(state.range(3));
   auto c = nmpc::NmpcController::create(p, rb);
+  // Deadline clock: this thread's CPU time (the budget is what the figures below measure).
+  c->set_clock([](void*) noexcept { return thread_cpu_us(); }, nullptr);
   const HarmonicReference ref = figure_eight();
-  std::vector<double> t_prep, t_fb, t_full, qp_it, c_prep, c_fb, c_full;
+  std::vector<double> t_prep, t_fb, t_full, qp_it, c_prep, c_fb, c_full, per_it;
+  double kkt_solved_max = 0.0, kkt_early_max = 0.0;
+  per_it.reserve(2000);
   const int steps = 2000;
   t_prep.reserve(steps);
   t_fb.reserve(steps);
@@ -110,6 +115,13 @@ void BM_NmpcFigureEight(benchmark::State& state) {
       t_prep.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
       t_full.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
       qp_it.push_back(c->last_info().qp.iterations);
+      if (c->last_info().qp.iterations > 0) {
+        per_it.push_back((c1 - c0) / c->last_info().qp.iterations);
+        if (c->last_info().qp.status == qp::QpStatus::kSolved)
+          kkt_solved_max = std::fmax(kkt_solved_max, c->last_info().qp.kkt_residual());
+        else
+          kkt_early_max = std::fmax(kkt_early_max, c->last_info().qp.kkt_residual());
+      }
       for (int j = 0; j < 10; ++j) {
         s = rigid_body_rk4(rb, s, traj.at(t + 0.001 * j + 0.0005), {}, 0.001);
       }
@@ -130,14 +142,20 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   state.counters["not_converged"] = c->not_converged_count();
   state.counters["failed"] = c->failed_count();
   state.counters["qp_iter_p99"] = it.p99;
+  report(state, "cpu_feedback_per_iteration", per_it);
+  state.counters["deadline_exits"] = c->deadline_count();
+  state.counters["kkt_max_solved"] = kkt_solved_max;  // ≤ qp_tolerance by construction
+  state.counters["kkt_max_early_exit"] = kkt_early_max;
 }
-// Args: N, −log10 of the QP warm-start floor on slacks/multipliers, force-rate bound [N/s]
-// (0: the config's). The last case makes the rate bound active on the figure eight.
+// Args: N, −log10 of the QP warm-start multiplier floor (qp_warm_start_min), force-rate bound
+// [N/s] (0: the config's), feedback time budget [µs of thread CPU] (0: none, only the
+// iteration cap). The 8 N/s cases make the rate bound active on the figure eight.
 BENCHMARK(BM_NmpcFigureEight)
-    ->Args({20, 8, 0})  // shipped: warm-start floor 1e-8
-    ->Args({20, 4, 0})
-    ->Args({10, 8, 0})
-    ->Args({20, 8, 8})
+    ->Args({20, 8, 0, 0})  // shipped solver options, no budget
+    ->Args({20, 8, 0, 200})
+    ->Args({10, 8, 0, 0})
+    ->Args({20, 8, 8, 0})
+    ->Args({20, 8, 8, 200})  // shipped budget 200 µs
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
