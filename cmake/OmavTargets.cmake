@@ -9,6 +9,13 @@ function(omav_strict_warnings target)
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wdouble-promotion -Werror)
+  # OMAV_NATIVE with GCC on an AVX-512 host: GCC 12 raises a false -Wmaybe-uninitialized
+  # inside avx512fintrin.h (_mm512_undefined_pd reached through Eigen's packet math; seen in
+  # allocator.cpp, disturbance_ekf.cpp and the QP tests). Only that diagnostic, only in that
+  # build, stays a warning instead of an error; -Werror holds for everything else.
+  if(OMAV_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+  endif()
 endfunction()
 
 # A library made of every .cpp under DIR (recursively). Header-only folders give an

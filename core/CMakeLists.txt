@@ -28,14 +28,3 @@ foreach(_d ${_subdirs})
   endif()
 endforeach()
 
-# OMAV_NATIVE with GCC 12 on an AVX-512 host: GCC raises a false -Wmaybe-uninitialized inside
-# avx512fintrin.h (_mm512_undefined_pd reached through Eigen's packet math, inlined into these
-# two files). Only there, and only for that build, it stays a warning instead of an error;
-# -Werror holds for everything else.
-if(OMAV_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(
-    ${CMAKE_CURRENT_SOURCE_DIR}/allocation/allocator.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/estimation/disturbance_ekf.cpp
-    TARGET_DIRECTORY omav_core_allocation omav_core_estimation
-    PROPERTIES COMPILE_OPTIONS "-Wno-error=maybe-uninitialized")
-endif()
