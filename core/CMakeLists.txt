@@ -27,4 +27,3 @@ foreach(_d ${_subdirs})
     target_link_libraries(omav_core INTERFACE omav_core_${_sub})
   endif()
 endforeach()
-
