@@ -10,11 +10,13 @@ function(omav_strict_warnings target)
     -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wdouble-promotion -Werror)
   # OMAV_NATIVE with GCC on an AVX-512 host: GCC 12 raises a false -Wmaybe-uninitialized
-  # inside avx512fintrin.h (_mm512_undefined_pd reached through Eigen's packet math; seen in
-  # allocator.cpp, disturbance_ekf.cpp and the QP tests). Only that diagnostic, only in that
-  # build, stays a warning instead of an error; -Werror holds for everything else.
+  # (_mm512_undefined_pd) and a false -Warray-bounds (a 512-bit load of a small fixed-size
+  # vector that Eigen guards by size) inside avx512fintrin.h, through Eigen's packet math
+  # (seen in allocator.cpp, disturbance_ekf.cpp and the QP tests). Only those two diagnostics,
+  # only in that build, stay warnings instead of errors; -Werror holds for everything else.
   if(OMAV_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized
+                                             -Wno-error=array-bounds)
   endif()
 endfunction()
 
