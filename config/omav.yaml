@@ -250,6 +250,7 @@ nmpc:
   qp_warm_start_min: 1.0e-8              # floor on warm-started multipliers of inactive bounds
   qp_warm_start_slack_min: 1.0           # warm start: bounds with a smaller slack re-open to it
   qp_warm_start_near_min: 1.0e-3         # ... with their multipliers raised to >= this
-  qp_feedback_budget_us: 200.0           # feedback QP time budget (0: none); needs a clock set
-                                         # by the app (NmpcController::set_clock), else only
+  qp_feedback_budget_us: 0               # feedback QP time budget, us (0: none). Needs a clock
+                                         # (NmpcController::set_clock): neither omav_fc nor
+                                         # omav_sim sets one yet, so any value is inert today;
                                          # qp_max_iterations bounds the feedback
