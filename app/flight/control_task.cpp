@@ -64,6 +64,7 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
     ++n_.unusable_outputs;
   }
   if (r.status != ControllerStatus::kOk) ++n_.controller_errors;
+  if (r.status == ControllerStatus::kNotConverged) ++n_.not_converged;
   r.planned = usable;
   prepare_t_s_ = t_s + p_.period_s;
   prepare_pending_ = true;

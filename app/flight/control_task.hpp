@@ -32,6 +32,8 @@ struct ControlTaskCounters {
   std::uint64_t stale_state{0};         // stale or stamped in the future
   std::uint64_t invalid_state{0};
   std::uint64_t controller_errors{0};   // status other than ok
+  std::uint64_t not_converged{0};       // ... of which not converged: the NMPC's QP ended early
+                                        // (iteration cap or feedback deadline), plan still used
   std::uint64_t unusable_outputs{0};    // output rejected (invalid or non-finite): trajectory held
 };
 

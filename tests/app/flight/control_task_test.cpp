@@ -24,11 +24,12 @@ class RecordingController final : public WrenchController {
     out.wdot = Vec6::Constant(1.0);
     out.segment_s = 0.05;
     out.valid = true;
-    return ControllerStatus::kOk;
+    return status;
   }
   void prepare(double t_next_s) noexcept override { prepared_for = t_next_s; }
   const char* name() const noexcept override { return "recording"; }
   int calls{0};
+  ControllerStatus status{ControllerStatus::kOk};
   ControllerInput last;
   double prepared_for{std::nan("")};
 };
@@ -147,6 +148,31 @@ TEST(ControlTask, ControllersSeeFlightTimeFromTheTimeOrigin) {
   ASSERT_TRUE(task.step(7'251'000'000, Disturbance{}, traj).state_ok);
   EXPECT_DOUBLE_EQ(c.last.t_s, 0.25);
   EXPECT_DOUBLE_EQ(traj.t0_s, 0.25);
+}
+
+
+// Issue 14: an NMPC whose QP ended early (iteration cap, feedback deadline) reports
+// kNotConverged; its plan is still flown and the tick is counted (runtime.json, health.csv).
+TEST(ControlTask, NotConvergedPlansAreUsedAndCounted) {
+  RecordingController c;
+  HoverReference ref;
+  FixedState st;
+  st.has = true;
+  st.m.valid = true;
+  st.m.stamp_ns = 1'000'000'000;
+  ControlTask task(c, ref, st, params());
+  WrenchTrajectory traj;
+  c.status = ControllerStatus::kNotConverged;
+  const ControlTickResult r = task.step(1'000'000'000, Disturbance{}, traj);
+  EXPECT_TRUE(r.planned);
+  EXPECT_TRUE(traj.valid);
+  EXPECT_EQ(task.counters().not_converged, 1u);
+  EXPECT_EQ(task.counters().controller_errors, 1u);
+  c.status = ControllerStatus::kFailed;  // a failure is an error but not "not converged"
+  st.m.stamp_ns += 10'000'000;
+  task.step(1'010'000'000, Disturbance{}, traj);
+  EXPECT_EQ(task.counters().not_converged, 1u);
+  EXPECT_EQ(task.counters().controller_errors, 2u);
 }
 
 }  // namespace
