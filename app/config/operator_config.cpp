@@ -30,7 +30,9 @@ OperatorConfig parse_operator(const YamlNode& root) {
   p.socket_mode = mode;
   p.socket_group = o.string("socket_group");
   p.max_clients = o.integer("max_clients", 1, 64);
-  p.max_line_bytes = static_cast<std::size_t>(o.integer("max_line_bytes", 64, 4096));
+  // >= 256: the longest canonical command omav_ctl sends is 197 bytes ("track " + a 191-byte
+  // path; a 7-number goto is at most 179), tests/app/ops/command_text_test.cpp.
+  p.max_line_bytes = static_cast<std::size_t>(o.integer("max_line_bytes", 256, 4096));
   p.client_timeout_s = o.in_range("client_timeout_s", 0.01, 60.0);
   return out;
 }

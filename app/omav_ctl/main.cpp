@@ -71,8 +71,11 @@ int main(int argc, char** argv) {
     }
     if (name == "--socket") {
       if (value.empty()) return usage_error("--socket needs a path");
+      if (value.size() > 107)  // sockaddr_un::sun_path: 108 bytes with the NUL
+        return usage_error("--socket: a Unix socket path has at most 107 bytes, got " + std::to_string(value.size()));
       socket_path = value;
     } else if (name == "--config") {
+      if (value.empty()) return usage_error("--config needs a file");
       config_path = value;
     } else {
       double t = 0.0;
@@ -83,8 +86,15 @@ int main(int argc, char** argv) {
     }
   }
   if (i >= argc) return usage_error("no command given");
+  // The arguments are joined with spaces (so `omav_ctl "goto 1 2 3"` works too); an empty or
+  // blank one would vanish: `goto 1 "$Y" 2 3` with Y unset would fly to (1, 2, 3).
   std::string line;
-  for (int k = i; k < argc; ++k) line += (k > i ? " " : "") + std::string(argv[k]);
+  for (int k = i; k < argc; ++k) {
+    const std::string w = argv[k];
+    if (w.find_first_not_of(" \t") == std::string::npos)
+      return usage_error("argument " + std::to_string(k - i + 1) + " is empty (an unset variable?)");
+    line += (k > i ? " " : "") + w;
+  }
 
   ops::ParsedCommand p = ops::parse_command(line);
   if (!p.ok()) return usage_error(p.message);

@@ -59,13 +59,16 @@ std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 // Strict decimal number: the whole word, optional leading '+'; inf/nan parse (then refused as
 // not finite, with their own message).
-bool to_number(std::string_view w, double* out) {
+// `out_of_range`: a whole decimal number a double cannot hold (1e400, 1e-400).
+bool to_number(std::string_view w, double* out, bool* out_of_range) {
+  *out_of_range = false;
   if (!w.empty() && w.front() == '+') {
     w.remove_prefix(1);
     if (!w.empty() && w.front() == '-') return false;  // "+-1"
   }
   if (w.empty()) return false;
   const auto r = std::from_chars(w.data(), w.data() + w.size(), *out, std::chars_format::general);
+  *out_of_range = r.ec == std::errc::result_out_of_range && r.ptr == w.data() + w.size();
   return r.ec == std::errc() && r.ptr == w.data() + w.size();
 }
 
@@ -75,8 +78,12 @@ bool numbers(const VerbName& v, const std::vector<std::string_view>& args, const
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string what = std::string(v.name) + ": argument " + std::to_string(i + 1) + " (" + names[i] +
                              ") " + quoted(args[i]);
-    if (!to_number(args[i], &out[i])) {
-      *err = fail(CommandTextError::kNotANumber, what + " is not a number (usage: " + v.usage + ")");
+    bool out_of_range = false;
+    if (!to_number(args[i], &out[i], &out_of_range)) {
+      *err = fail(CommandTextError::kNotANumber,
+                  what + (out_of_range ? " is beyond the range of a double (magnitude above 1.8e308 or below 4.9e-324)"
+                                       : " is not a number") +
+                      " (usage: " + v.usage + ")");
       return false;
     }
     if (!std::isfinite(out[i])) {
@@ -248,7 +255,10 @@ ParsedCommand parse_command(std::string_view line) {
       return out;
     }
     case OperatorVerb::kTrack: {
-      if (args.size() != 1) return fail(CommandTextError::kArgumentCount, count_error(*v, "1 argument", args.size()));
+      if (args.size() != 1)
+        return fail(CommandTextError::kArgumentCount,
+                    count_error(*v, "1 argument", args.size()) +
+                        (args.size() > 1 ? " (FILE is one word: a path with spaces or tabs cannot be given)" : ""));
       if (args[0].size() > kMaxTrackFileBytes)
         return fail(CommandTextError::kPathTooLong, "track: FILE is " + std::to_string(args[0].size()) +
                                                         " bytes long, at most " +

@@ -27,12 +27,6 @@ std::string trimmed(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-std::string fmt_s(double t) {
-  std::ostringstream o;
-  o << t;
-  return o.str();
-}
-
 }  // namespace
 
 std::vector<MissionCommand> parse_mission(const std::string& text, const std::string& path) {
@@ -43,8 +37,11 @@ std::vector<MissionCommand> parse_mission(const std::string& text, const std::st
   std::string raw;
   int line_no = 0, prev_line = 0;
   double prev_t = 0.0;
+  std::string prev_word;  // prev_t as typed (a message with 6 digits could say "1 s is before 1 s")
   while (std::getline(in, raw)) {
     ++line_no;
+    // A UTF-8 byte order mark (editors on Windows write one) is not part of the first time.
+    if (line_no == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
     if (raw.size() > kMaxMissionLineBytes)
       throw MissionError(path, line_no, "line is " + std::to_string(raw.size()) + " bytes long, at most " +
                                             std::to_string(kMaxMissionLineBytes));
@@ -62,7 +59,7 @@ std::vector<MissionCommand> parse_mission(const std::string& text, const std::st
     if (!std::isfinite(t)) throw MissionError(path, line_no, "time '" + t_word + "' is not finite");
     if (t < 0.0) throw MissionError(path, line_no, "time " + t_word + " s is negative (expected >= 0)");
     if (prev_line > 0 && t < prev_t)
-      throw MissionError(path, line_no, "time " + fmt_s(t) + " s is before " + fmt_s(prev_t) + " s of line " +
+      throw MissionError(path, line_no, "time " + t_word + " s is before " + prev_word + " s of line " +
                                             std::to_string(prev_line) + " (times must be non-decreasing)");
     if (rest.empty()) throw MissionError(path, line_no, "no command after the time " + t_word + " s");
     ParsedCommand p = parse_command(rest);
@@ -89,6 +86,7 @@ std::vector<MissionCommand> parse_mission(const std::string& text, const std::st
     p.command.id = static_cast<std::uint32_t>(line_no);
     out.push_back(MissionCommand{t, p.command, line_no});
     prev_t = t;
+    prev_word = t_word;
     prev_line = line_no;
   }
   if (out.empty()) throw MissionError(path, 0, "no command (a mission has at least one 'T_S COMMAND' line)");

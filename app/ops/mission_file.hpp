@@ -3,7 +3,8 @@
 // omav_sim --mission plays through the mode machine, one per line:
 //   T_S COMMAND [ARGS]      e.g.  0 arm / 1 takeoff 1.0 / 5 track fig8.csv / 40 land
 // with the words of app/ops/command_text.hpp (`status` excepted: it changes nothing). `#`
-// starts a comment (whole line or after the command); blank lines are skipped. Times are
+// starts a comment (whole line or after the command); blank lines are skipped; CRLF line ends
+// and a UTF-8 byte order mark at the start are accepted. Times are
 // seconds since the start of the run, finite, >= 0 and non-decreasing (equal times run in
 // file order). `track FILE`: a relative FILE is relative to the mission file's folder; the
 // command carries the resolved path, which must name an existing regular file.

@@ -7,6 +7,10 @@
 namespace omav::ops {
 
 namespace {
+// printf writes a NaN with its sign bit as "-nan" (x86's default NaN, e.g. 0/0, has it set);
+// unknown numbers are documented as "nan".
+double nan_unsigned(double x) { return std::isnan(x) ? std::fabs(x) : x; }
+
 std::string field(const char* s, std::size_t cap) {
   const std::size_t n = strnlen(s, cap);
   return n == 0 ? std::string("-") : std::string(s, n);
@@ -23,9 +27,11 @@ std::string status_text(const StatusSnapshot& s) {
                 "t_s: %.3f\nmode: %s\narmed: %s\nstate_valid: %s\nstate_age_s: %.3f\n"
                 "position_W_m: %.3f %.3f %.3f\nattitude_WB: %.4f %.4f %.4f %.4f\nyaw_deg: %.1f\n"
                 "reference_W_m: %.3f %.3f %.3f\ncontroller: %s\nfailsafe: %s\n",
-                s.t_s, field(s.mode, sizeof s.mode).c_str(), s.armed ? "yes" : "no",
-                s.state_valid ? "yes" : "no", s.state_age_s, s.p_W_m.x(), s.p_W_m.y(), s.p_W_m.z(), q.w(),
-                q.x(), q.y(), q.z(), yaw_deg, s.p_ref_W_m.x(), s.p_ref_W_m.y(), s.p_ref_W_m.z(),
+                nan_unsigned(s.t_s), field(s.mode, sizeof s.mode).c_str(), s.armed ? "yes" : "no",
+                s.state_valid ? "yes" : "no", nan_unsigned(s.state_age_s), nan_unsigned(s.p_W_m.x()),
+                nan_unsigned(s.p_W_m.y()), nan_unsigned(s.p_W_m.z()), nan_unsigned(q.w()), nan_unsigned(q.x()),
+                nan_unsigned(q.y()), nan_unsigned(q.z()), nan_unsigned(yaw_deg), nan_unsigned(s.p_ref_W_m.x()),
+                nan_unsigned(s.p_ref_W_m.y()), nan_unsigned(s.p_ref_W_m.z()),
                 field(s.controller, sizeof s.controller).c_str(), field(s.failsafe, sizeof s.failsafe).c_str());
   std::string out = b;
   std::snprintf(b, sizeof b, "track_file: %s\nprearm_failures: 0x%X\ncommands_accepted: %llu\ncommands_refused: %llu\n",

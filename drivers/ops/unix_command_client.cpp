@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 
@@ -119,7 +120,9 @@ RequestResult request(const std::string& socket_path, const std::string& line, d
     const int ms = remaining_ms(deadline);
     if (ms == 0 || ::poll(&p, 1, ms) == 0) {
       r.status = RequestStatus::kTimeout;
-      r.error = socket_path + ": no complete reply within " + std::to_string(t) + " s";
+      char secs[32];
+      std::snprintf(secs, sizeof secs, "%g", t);  // "0.2", not std::to_string's "0.200000"
+      r.error = socket_path + ": no complete reply within " + secs + " s";
       return r;
     }
   }

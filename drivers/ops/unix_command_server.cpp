@@ -222,11 +222,18 @@ void UnixCommandServer::run() noexcept {
     reply_and_close(c, std::move(reply));
   };
 
+  // accept() failing for want of resources (EMFILE, ENFILE, ENOBUFS) leaves the connection
+  // pending and the listening socket readable: without a pause poll() would return at once,
+  // forever (a busy loop on the vehicle's CPUs). Stop listening for kAcceptBackoffMs instead.
+  constexpr std::int64_t kAcceptBackoffMs = 100;
+  std::int64_t accept_resume_ms = 0;
+
   for (;;) {
     std::size_t n = 0;
+    const bool accepting = now_ms() >= accept_resume_ms;
     pfds[n++] = pollfd{wake_fd_[0], POLLIN, 0};
-    pfds[n++] = pollfd{listen_fd_, POLLIN, 0};
-    std::int64_t next_deadline = -1;
+    pfds[n++] = pollfd{listen_fd_, static_cast<short>(accepting ? POLLIN : 0), 0};
+    std::int64_t next_deadline = accepting ? -1 : accept_resume_ms;
     for (std::size_t i = 0; i < n_slots; ++i) {
       if (clients[i].fd < 0) continue;
       slot_of[n] = i;
@@ -272,7 +279,10 @@ void UnixCommandServer::run() noexcept {
       for (;;) {
         const int cfd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (cfd < 0) {
-          if (errno != EAGAIN && errno != EINTR) c_.accept_failed.fetch_add(1, std::memory_order_relaxed);
+          if (errno != EAGAIN && errno != EINTR) {
+            c_.accept_failed.fetch_add(1, std::memory_order_relaxed);
+            accept_resume_ms = now_ms() + kAcceptBackoffMs;
+          }
           break;
         }
         c_.connections.fetch_add(1, std::memory_order_relaxed);

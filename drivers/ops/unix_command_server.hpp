@@ -9,7 +9,8 @@
 // without its '\n' (the client closed or vanished mid-line) is never handed on. A longer line
 // gets "refused: line_too_long: ...", a client over max_clients "refused: too_many_clients:
 // ...", a client that sends no complete line within client_timeout_s "refused: timeout: ...";
-// each then is closed. Replies are written with MSG_NOSIGNAL (a vanished client is counted,
+// each then is closed. If accept() fails for want of resources (no file descriptor left), the
+// server stops accepting for 100 ms (the pending client waits) rather than spin. Replies are written with MSG_NOSIGNAL (a vanished client is counted,
 // never a SIGPIPE) and must fit the socket's send buffer (they are < 4 KiB; a reply that does
 // not go out at once is dropped and counted).
 //

@@ -65,7 +65,10 @@ TEST(OperatorConfig, BadValuesNameTheKey) {
                "a mode without write for others (0002 lets every local user command the vehicle), got '0662'");
   expect_error(replace(kGood, "max_clients: 4", "max_clients: 0"), "operator.max_clients", "an integer in [1, 64]");
   expect_error(replace(kGood, "max_line_bytes: 512", "max_line_bytes: 10"), "operator.max_line_bytes",
-               "an integer in [64, 4096]");
+               "an integer in [256, 4096]");
+  // Review (h/rev2): below 256 a valid command (track with a 191-byte path) could not be sent.
+  expect_error(replace(kGood, "max_line_bytes: 512", "max_line_bytes: 196"), "operator.max_line_bytes",
+               "an integer in [256, 4096]");
   expect_error(replace(kGood, "client_timeout_s: 5.0", "client_timeout_s: 0"), "operator.client_timeout_s",
                "a number in [0.01, 60]");
 }

@@ -104,6 +104,11 @@ TEST(CommandText, NonNumericAndNonFiniteArgumentsNameTheirPosition) {
   bad("goto inf 2 3", ops::CommandTextError::kNotFinite, "goto: argument 1 (X_M) 'inf' is not finite");
   bad("goto 1 nan 3", ops::CommandTextError::kNotFinite, "argument 2 (Y_M) 'nan' is not finite");
   bad("goto 1 2 1e999", ops::CommandTextError::kNotANumber, "'1e999'");  // out of double range
+  // Review (h/rev2): the message says why, not "is not a number".
+  bad("goto 1 2 1e400", ops::CommandTextError::kNotANumber,
+      "argument 3 (Z_M) '1e400' is beyond the range of a double");
+  bad("takeoff 1e-400", ops::CommandTextError::kNotANumber, "'1e-400' is beyond the range of a double");
+  bad("goto 1 2 0x10", ops::CommandTextError::kNotANumber, "'0x10' is not a number");
   bad("takeoff -inf", ops::CommandTextError::kNotFinite, "'-inf' is not finite");
 }
 
@@ -118,6 +123,25 @@ TEST(CommandText, TrackTakesOneFileWithinTheStructsCapacity) {
   bad("track " + longest + "g", ops::CommandTextError::kPathTooLong, "track: FILE is 192 bytes long, at most 191 fit");
   bad("track", ops::CommandTextError::kArgumentCount, "track: expected 1 argument (usage: track FILE), got 0");
   bad("track a b", ops::CommandTextError::kArgumentCount, "got 2");
+  // Review (h/rev2): a path with a blank is two words; the message says why.
+  bad("track my fig8.csv", ops::CommandTextError::kArgumentCount,
+      "got 2 (FILE is one word: a path with spaces or tabs cannot be given)");
+}
+
+// Review (h/rev2): the longest canonical lines (what omav_ctl sends) fit 256 bytes, the lower
+// bound of operator.max_line_bytes: a 191-byte track path and a goto of seven 24-character
+// numbers (sign, 17 digits, point, 3-digit negative exponent).
+TEST(CommandText, LongestCanonicalLinesFitTheSmallestAllowedRequestLine) {
+  const std::string track = ops::command_text(ok("track /" + std::string(ops::kMaxTrackFileBytes - 1, 'f')));
+  EXPECT_EQ(track.size(), 6u + 191u);
+  OperatorCommand g = ok("goto -1.2345678901234567e-300 -1.2345678901234567e-300 -1.2345678901234567e-300 "
+                         "-0.5 -0.5 -0.5 -0.5");
+  const double w = -1.2345678901234567e-300;  // "%.17g" at its widest: 24 characters
+  g.goto_q_WB = Quat(w, w, w, w);              // (command_text does not check the norm)
+  const std::string go = ops::command_text(g);
+  EXPECT_EQ(go.size(), 4u + 7u * (1u + 24u)) << go;
+  EXPECT_LE(track.size(), 256u);
+  EXPECT_LE(go.size(), 256u);
 }
 
 TEST(CommandText, VerbsTakingNoArgumentRefuseAny) {

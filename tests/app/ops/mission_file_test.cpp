@@ -83,6 +83,27 @@ TEST(MissionFile, TimedCommandsWithCommentsAndBlankLines) {
   EXPECT_EQ(m[4].line, 8);
 }
 
+// Review (h/rev2): files written on Windows: a UTF-8 byte order mark before the first time and
+// CRLF line ends, no newline after the last line.
+TEST(MissionFile, ByteOrderMarkAndCrlfFromWindowsEditors) {
+  const auto m = ops::parse_mission("\xEF\xBB\xBF" "0 arm\r\n1 takeoff 1.5\r\n2 land # down\r\n3 disarm", "/tmp/w.mission");
+  ASSERT_EQ(m.size(), 4u);
+  EXPECT_EQ(m[0].t_s, 0.0);
+  EXPECT_EQ(m[0].command.verb, OperatorVerb::kArm);
+  EXPECT_EQ(m[1].command.takeoff_height_m, 1.5);
+  EXPECT_EQ(m[2].command.verb, OperatorVerb::kLand);
+  EXPECT_EQ(m[3].command.verb, OperatorVerb::kDisarm);
+  EXPECT_EQ(m[3].line, 4);
+  // Only at the start of the file: elsewhere the bytes are not a time.
+  expect_error("0 arm\n\xEF\xBB\xBF" "1 land\n", 2, "expected 'T_S COMMAND [ARGS]'");
+}
+
+// Review (h/rev2): times that differ beyond the 6th digit are named as typed.
+TEST(MissionFile, DecreasingTimesAreNamedAsTyped) {
+  expect_error("0 arm\n1.0000002 takeoff\n1.0000001 land\n", 3,
+               "time 1.0000001 s is before 1.0000002 s of line 2 (times must be non-decreasing)");
+}
+
 TEST(MissionFile, TrackPathsResolveAgainstTheMissionFolderNotTheWorkingDirectory) {
   const MissionDir d;
   const std::string path = d.write("sub.mission", "0 arm\n1 track traj/line.csv\n2 track ./traj/../fig8.csv\n3 track " +

@@ -9,10 +9,12 @@
 
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -213,6 +215,23 @@ TEST(OperatorServer, LogShowsControlBytesAsQuestionMarks) {
   EXPECT_NE(logged.find(": kill?[2J -> refused: malformed: control character 0x1B"), std::string::npos) << logged;
 }
 
+// Review (h/rev2): unknown numbers print as "nan" (docs), also a NaN with its sign bit set
+// (x86's default NaN, what 0/0 gives), which printf writes "-nan".
+TEST(StatusText, UnknownNumbersPrintAsNanWhateverTheirSignBit) {
+  ops::StatusSnapshot s;
+  const double neg_nan = std::copysign(std::numeric_limits<double>::quiet_NaN(), -1.0);
+  s.p_W_m = omav::Vec3(neg_nan, 1.0, neg_nan);
+  s.q_WB = omav::Quat(neg_nan, neg_nan, neg_nan, neg_nan);
+  s.state_age_s = neg_nan;
+  const std::string t = ops::status_text(s);
+  EXPECT_EQ(t.find("-nan"), std::string::npos) << t;
+  EXPECT_NE(t.find("\nposition_W_m: nan 1.000 nan\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("\nattitude_WB: nan nan nan nan\nyaw_deg: nan\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("\nstate_age_s: nan\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("\nreference_W_m: nan nan nan\n"), std::string::npos) << t;  // the defaults
+  EXPECT_EQ(t.rfind("t_s: 0.000\nmode: unknown\narmed: no\n", 0), 0u) << t;
+}
+
 TEST(OmavCtl, ExitCodesSayAcceptedRefusedUsageConnectionTimeoutProtocol) {
   Served s;
   const std::string sock = "--socket " + s.socket + " ";
@@ -247,6 +266,38 @@ TEST(OmavCtl, ExitCodesSayAcceptedRefusedUsageConnectionTimeoutProtocol) {
   EXPECT_EQ(omav_ctl("--help").exit_code, 0);
 }
 
+// Review (h/rev2): an empty argument (an unset shell variable) must not vanish when the words
+// are joined (`goto 1 "" 2 3` flew to (1, 2, 3)); an empty --config must not fall back to the
+// default socket silently; a --socket beyond sun_path is a usage error, not "no connection".
+TEST(OmavCtl, EmptyOrBlankArgumentsAndBadSocketOrConfigAreUsageErrors) {
+  Served s;
+  const std::string sock = "--socket " + s.socket + " ";
+  CtlRun r = omav_ctl(sock + "goto 1 '' 2 3");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("omav_ctl: argument 3 is empty (an unset variable?)", 0), 0u) << r.out;
+  r = omav_ctl(sock + "takeoff ''");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  r = omav_ctl(sock + "goto 1 ' ' 2 3");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("omav_ctl: argument 3 is empty", 0), 0u) << r.out;
+  r = omav_ctl(sock + "track 'my fig8.csv'");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("(FILE is one word: a path with spaces or tabs cannot be given)"), std::string::npos) << r.out;
+  r = omav_ctl("--socket /" + std::string(107, 's') + " hold");  // sun_path: 108 bytes with the NUL
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("omav_ctl: --socket: a Unix socket path has at most 107 bytes, got 108", 0), 0u) << r.out;
+  r = omav_ctl("--config= hold");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("omav_ctl: --config needs a file", 0), 0u) << r.out;
+  EXPECT_TRUE(s.flight.seen().empty());
+  r = omav_ctl(sock + "goto 1 2 3");  // the words still arrive
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  r = omav_ctl(sock + "'goto 1 2 4'");  // and a command given as one argument
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_EQ(s.flight.seen().size(), 2u);
+  EXPECT_EQ(s.flight.seen().back().goto_p_W_m, omav::Vec3(1, 2, 4));
+}
+
 TEST(OmavCtl, TimeoutAndNonProtocolAnswer) {
   TempDir d;
   // A server that answers slowly, then one that answers something else.
@@ -263,7 +314,8 @@ TEST(OmavCtl, TimeoutAndNonProtocolAnswer) {
       << err;
   CtlRun r = omav_ctl("--socket " + p.socket_path + " --timeout 0.2 arm");
   EXPECT_EQ(r.exit_code, 4) << r.out;
-  EXPECT_NE(r.out.find("omav_ctl: timeout:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("omav_ctl: timeout: " + p.socket_path + ": no complete reply within 0.2 s\n"), std::string::npos)
+      << r.out;  // review (h/rev2): was "0.200000 s"
   p.socket_path = d.file("odd.sock");
   ASSERT_TRUE(odd.start(p, [](std::string_view, const dops::PeerCredentials&) { return std::string("hello"); }, &err))
       << err;

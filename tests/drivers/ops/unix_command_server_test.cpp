@@ -2,7 +2,9 @@
 // lines and clients, file mode, stale-socket replacement, cleanup on stop.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <grp.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -452,6 +454,43 @@ TEST(UnixCommandServer, ConcurrentClientsAreServedUpToTheLimitAndTheRestRefused)
   EXPECT_EQ(served + refused, kThreads);
   EXPECT_GE(served, 1);
   EXPECT_EQ(h.seen().size(), 3u + static_cast<std::size_t>(served));
+}
+
+// Review (h/rev2): with no file descriptor left, accept() fails and the connection stays
+// pending, so the listening socket stays readable: the server must pause accepting, not spin
+// in poll() (it did: tens of thousands of failed accepts per second on a 2-core vehicle), and
+// serve the client once descriptors are free again.
+TEST(UnixCommandServer, OutOfFileDescriptorsPausesAcceptingInsteadOfSpinning) {
+  TempDir d;
+  EchoHandler h;
+  dops::UnixCommandServer s;
+  std::string err;
+  ASSERT_TRUE(s.start(params_for(d.file("fc.sock")), h.fn(), &err)) << err;
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &old), 0);
+  rlimit low = old;
+  low.rlim_cur = 256;
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  std::vector<int> fill;
+  for (int fd; (fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC)) >= 0;) fill.push_back(fd);
+  ASSERT_EQ(errno, EMFILE);
+  ASSERT_FALSE(fill.empty());
+  ::close(fill.back());  // one descriptor for the client's socket, none for accept()
+  fill.pop_back();
+  const int fd = connect_raw(d.file("fc.sock"));
+  const bool connected = fd >= 0;
+  const auto failed_before = s.counters().accept_failed.load();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto failed = s.counters().accept_failed.load() - failed_before;
+  for (int f : fill) ::close(f);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &old), 0);
+  ASSERT_TRUE(connected);
+  EXPECT_GE(failed, 1u);
+  EXPECT_LE(failed, 5u) << "accept() retried " << failed << " times in 300 ms";
+  send_raw(fd, "arm\n");
+  EXPECT_EQ(read_all(fd).rfind("got: arm", 0), 0u);
+  ::close(fd);
+  EXPECT_EQ(h.seen(), std::vector<std::string>{"arm"});
 }
 
 TEST(UnixCommandServer, ThreadRunsSchedOtherEvenWhenStartedFromAFifoThread) {
