@@ -468,23 +468,35 @@ TEST(UnixCommandServer, OutOfFileDescriptorsPausesAcceptingInsteadOfSpinning) {
   ASSERT_TRUE(s.start(params_for(d.file("fc.sock")), h.fn(), &err)) << err;
   rlimit old{};
   ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &old), 0);
+  const int probe = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  ASSERT_GE(probe, 0);
+  ::close(probe);
   rlimit low = old;
-  low.rlim_cur = 256;
+  low.rlim_cur = static_cast<rlim_t>(probe) + 32;  // a few descriptors above those in use
+  ASSERT_LE(low.rlim_cur, old.rlim_max);
+  // Restores the limit and frees the fillers whatever assertion ends the test.
+  struct Restore {
+    rlimit old;
+    std::vector<int> fill;
+    ~Restore() {
+      for (int f : fill) ::close(f);
+      (void)::setrlimit(RLIMIT_NOFILE, &old);
+    }
+  } restore{old, {}};
   ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
-  std::vector<int> fill;
-  for (int fd; (fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC)) >= 0;) fill.push_back(fd);
+  for (int fd; (fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC)) >= 0;) restore.fill.push_back(fd);
   ASSERT_EQ(errno, EMFILE);
-  ASSERT_FALSE(fill.empty());
-  ::close(fill.back());  // one descriptor for the client's socket, none for accept()
-  fill.pop_back();
+  ASSERT_FALSE(restore.fill.empty());
+  ::close(restore.fill.back());  // one descriptor for the client's socket, none for accept()
+  restore.fill.pop_back();
   const int fd = connect_raw(d.file("fc.sock"));
-  const bool connected = fd >= 0;
+  ASSERT_GE(fd, 0);
   const auto failed_before = s.counters().accept_failed.load();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto failed = s.counters().accept_failed.load() - failed_before;
-  for (int f : fill) ::close(f);
+  for (int f : restore.fill) ::close(f);
+  restore.fill.clear();
   ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &old), 0);
-  ASSERT_TRUE(connected);
   EXPECT_GE(failed, 1u);
   EXPECT_LE(failed, 5u) << "accept() retried " << failed << " times in 300 ms";
   send_raw(fd, "arm\n");
