@@ -2,7 +2,9 @@
 // lines and clients, file mode, stale-socket replacement, cleanup on stop.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <grp.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -452,6 +454,55 @@ TEST(UnixCommandServer, ConcurrentClientsAreServedUpToTheLimitAndTheRestRefused)
   EXPECT_EQ(served + refused, kThreads);
   EXPECT_GE(served, 1);
   EXPECT_EQ(h.seen().size(), 3u + static_cast<std::size_t>(served));
+}
+
+// Review (h/rev2): with no file descriptor left, accept() fails and the connection stays
+// pending, so the listening socket stays readable: the server must pause accepting, not spin
+// in poll() (it did: tens of thousands of failed accepts per second on a 2-core vehicle), and
+// serve the client once descriptors are free again.
+TEST(UnixCommandServer, OutOfFileDescriptorsPausesAcceptingInsteadOfSpinning) {
+  TempDir d;
+  EchoHandler h;
+  dops::UnixCommandServer s;
+  std::string err;
+  ASSERT_TRUE(s.start(params_for(d.file("fc.sock")), h.fn(), &err)) << err;
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &old), 0);
+  const int probe = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  ASSERT_GE(probe, 0);
+  ::close(probe);
+  rlimit low = old;
+  low.rlim_cur = static_cast<rlim_t>(probe) + 32;  // a few descriptors above those in use
+  ASSERT_LE(low.rlim_cur, old.rlim_max);
+  // Restores the limit and frees the fillers whatever assertion ends the test.
+  struct Restore {
+    rlimit old;
+    std::vector<int> fill;
+    ~Restore() {
+      for (int f : fill) ::close(f);
+      (void)::setrlimit(RLIMIT_NOFILE, &old);
+    }
+  } restore{old, {}};
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  for (int fd; (fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC)) >= 0;) restore.fill.push_back(fd);
+  ASSERT_EQ(errno, EMFILE);
+  ASSERT_FALSE(restore.fill.empty());
+  ::close(restore.fill.back());  // one descriptor for the client's socket, none for accept()
+  restore.fill.pop_back();
+  const int fd = connect_raw(d.file("fc.sock"));
+  ASSERT_GE(fd, 0);
+  const auto failed_before = s.counters().accept_failed.load();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto failed = s.counters().accept_failed.load() - failed_before;
+  for (int f : restore.fill) ::close(f);
+  restore.fill.clear();
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &old), 0);
+  EXPECT_GE(failed, 1u);
+  EXPECT_LE(failed, 5u) << "accept() retried " << failed << " times in 300 ms";
+  send_raw(fd, "arm\n");
+  EXPECT_EQ(read_all(fd).rfind("got: arm", 0), 0u);
+  ::close(fd);
+  EXPECT_EQ(h.seen(), std::vector<std::string>{"arm"});
 }
 
 TEST(UnixCommandServer, ThreadRunsSchedOtherEvenWhenStartedFromAFifoThread) {
