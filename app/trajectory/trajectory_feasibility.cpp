@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "core/nmpc/nmpc_cost.hpp"
 
@@ -27,7 +28,10 @@ std::vector<Violation> find_violations(const SampledTrajectory& t, const RigidBo
   auto check = [&](int c, double value, double lo, double hi, std::size_t row, double ts) {
     const double tol = 1e-9 * (1.0 + std::abs(hi));
     double excess = 0.0, bound = 0.0;
-    if (value > hi + tol) {
+    if (!std::isfinite(value)) {  // an overflowing curve (NaN passes both tests below)
+      excess = std::numeric_limits<double>::infinity();
+      bound = value < 0.0 ? lo : hi;
+    } else if (value > hi + tol) {
       excess = value - hi;
       bound = hi;
     } else if (value < lo - tol) {

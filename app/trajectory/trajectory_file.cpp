@@ -160,7 +160,12 @@ const std::vector<std::string>& all_columns() {
 TrajectoryTable parse_trajectory_text(const std::string& text, const std::string& file) {
   TrajectoryTable t;
   t.file = file;
-  std::istringstream in(text);
+  if (text.compare(0, 2, "\xFF\xFE") == 0 || text.compare(0, 2, "\xFE\xFF") == 0)
+    throw TrajectoryFileError(file, 1, "the file is UTF-16 text (it starts with a UTF-16 byte order mark), "
+                                       "expected ASCII or UTF-8 text");
+  // A UTF-8 byte order mark (spreadsheet exports) is not part of the first column's name.
+  const bool bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  std::istringstream in(bom ? text.substr(3) : text);
   std::string raw;
   int line = 0;
   std::vector<int> index;  // empty until the header is read

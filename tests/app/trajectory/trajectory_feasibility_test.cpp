@@ -174,6 +174,25 @@ TEST(TrajectoryFeasibility, AStepIsRefusedByTheScenarioLoader) {
   }
 }
 
+TEST(TrajectoryFeasibility, AnOverflowingTrajectoryIsRefusedNotFlown) {
+  // x jumping between -1e300 and 1e300 m every 10 ms: finite in the file, but the curve's
+  // acceleration overflows (inf, and NaN where inf - inf meets). A NaN wrench compares false
+  // with every bound, so it must count as beyond them.
+  std::string text = "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n";
+  for (int k = 0; k <= 10; ++k) text += std::to_string(0.01 * k) + (k % 2 ? ",1e300" : ",-1e300") + ",0,1,1,0,0,0\n";
+  const std::string path = std::string(OMAV_BINARY_DIR) + "/trajectory_feasibility_huge.csv";
+  { std::ofstream(path) << text; }
+  try {
+    load_trajectory_scenario(config::YamlNode::load_file(kConfig), path);
+    FAIL() << "accepted";
+  } catch (const TrajectoryFileError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(path + ":", 0), 0u) << msg;
+    EXPECT_NE(msg.find("dynamically infeasible"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("body force f_x"), std::string::npos) << msg;
+  }
+}
+
 TEST(TrajectoryFeasibility, TheLoaderFliesTheFileToItsEnd) {
   const Fixture s = make();
   const std::string path = std::string(OMAV_BINARY_DIR) + "/trajectory_feasibility_fig8.csv";

@@ -71,6 +71,20 @@ TEST(TrajectoryFile, ReadsColumnsInAnyOrderWithCommentsBlankLinesAndCrlf) {
   EXPECT_NEAR(tr->end_s(), 0.3, 1e-15);
 }
 
+TEST(TrajectoryFile, ReadsAFileStartingWithAUtf8ByteOrderMark) {
+  // Spreadsheets write "\xEF\xBB\xBF" before the header; without stripping it the first
+  // column reads as an unknown column whose name prints like 't_s'.
+  const TrajectoryTable t = parse_trajectory_text("\xEF\xBB\xBF" + kHeader + rows(5), "traj.csv");
+  EXPECT_EQ(t.samples.size(), 5u);
+  EXPECT_EQ(t.lines.front(), 2);
+  EXPECT_ERROR("\xEF\xBB\xBFt_s,x_m,y_m,z_m,qw,qx,qy\n", "traj.csv:1: ", "missing required column 'qz'");
+  // Only at the very start: elsewhere it is an unknown column.
+  EXPECT_ERROR("# c\n\xEF\xBB\xBF" + kHeader, "traj.csv:2: ", "unknown column");
+  // UTF-16 (a Windows editor's "Unicode"): said as such, not as a column name full of NULs.
+  const std::string utf16le("\xFF\xFEt\0_\0s\0", 8);
+  EXPECT_ERROR(utf16le, "traj.csv:1: ", "the file is UTF-16 text");
+}
+
 TEST(TrajectoryFile, HeaderErrorsNameTheColumn) {
   EXPECT_ERROR("", "traj.csv: ", "no header row");  // an empty file: no line to name
   EXPECT_ERROR("# only a comment\n", "traj.csv:1: ", "no header row");
