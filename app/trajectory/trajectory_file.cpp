@@ -172,6 +172,9 @@ TrajectoryTable parse_trajectory_text(const std::string& text, const std::string
   while (std::getline(in, raw)) {
     ++line;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (raw.find('\r') != std::string::npos)
+      throw TrajectoryFileError(file, line, "a carriage return (CR) inside the line, expected LF or CRLF line ends "
+                                            "(CR-only line ends are not accepted)");
     const std::string s = trim(raw);
     if (s.empty() || s[0] == '#') continue;
     if (index.empty()) {

@@ -85,6 +85,16 @@ TEST(TrajectoryFile, ReadsAFileStartingWithAUtf8ByteOrderMark) {
   EXPECT_ERROR(utf16le, "traj.csv:1: ", "the file is UTF-16 text");
 }
 
+TEST(TrajectoryFile, CrOnlyLineEndsAreNamedAsSuch) {
+  // Without the check the whole file is one line and the error quotes a column name with
+  // CRs in it ("unknown column 'qz\r0,...'"), which a terminal prints garbled.
+  std::string text = kHeader + rows(5);
+  for (char& c : text)
+    if (c == '\n') c = '\r';
+  EXPECT_ERROR(text, "traj.csv:1: ", "a carriage return (CR) inside the line, expected LF or CRLF");
+  EXPECT_ERROR(kHeader + "0,0,0,1\r,1,0,0,0\n", "traj.csv:2: ", "carriage return (CR) inside the line");
+}
+
 TEST(TrajectoryFile, HeaderErrorsNameTheColumn) {
   EXPECT_ERROR("", "traj.csv: ", "no header row");  // an empty file: no line to name
   EXPECT_ERROR("# only a comment\n", "traj.csv:1: ", "no header row");
