@@ -37,7 +37,7 @@ std::string export_trajectory_text(const Reference& ref, const ExportOptions& o)
   };
   for (double t : times) {
     const ReferencePoint r = ref.evaluate(t);
-    std::snprintf(buf, sizeof buf, "%.10g", t);
+    std::snprintf(buf, sizeof buf, "%.15g", t);  // 10 digits made a last row at 30.000000002 s read "30"
     out += buf;
     for (int k = 0; k < 3; ++k) put(r.p_W_m(k));
     const Quat q = r.q_WB.normalized();

@@ -174,6 +174,17 @@ TEST(TrajectoryFeasibility, AStepIsRefusedByTheScenarioLoader) {
   }
 }
 
+TEST(TrajectoryFeasibility, TheExporterWritesALastRowJustAfterTheGridAsItsOwnTime) {
+  // A duration 2e-9 s past the 100 Hz grid gets its own last row; its time must survive the
+  // text (it was written with 10 digits, "30" twice, and refused as a repeated time).
+  ExportOptions eo;
+  eo.duration_s = 30.000000002;
+  const TrajectoryTable t = parse_trajectory_text(export_trajectory_text(HarmonicReference(figure8()), eo), "e.csv");
+  ASSERT_EQ(t.samples.size(), 3002u);
+  EXPECT_DOUBLE_EQ(t.samples.back().t_s, 30.000000002);
+  EXPECT_DOUBLE_EQ(t.samples[t.samples.size() - 2].t_s, 30.0);
+}
+
 TEST(TrajectoryFeasibility, AnOverflowingTrajectoryIsRefusedNotFlown) {
   // x jumping between -1e300 and 1e300 m every 10 ms: finite in the file, but the curve's
   // acceleration overflows (inf, and NaN where inf - inf meets). A NaN wrench compares false
