@@ -216,7 +216,12 @@ TEST(UnixCommandServer, SocketGroupIsAppliedOrAnUnknownGroupRefused) {
     for (int i = 0; i < n; ++i)
       if (groups[i] != ::getegid()) target = groups[i];
   }
-  if (target == static_cast<gid_t>(-1)) GTEST_SKIP() << "no second group to chown to: group not checked";
+  if (target == static_cast<gid_t>(-1)) {
+    // Only an unprivileged user without supplementary groups gets here; root (CI) always
+    // checks the group.
+    ASSERT_NE(::geteuid(), 0u);
+    GTEST_SKIP() << "no second group to chown to: group not checked";
+  }
   const group* g = ::getgrgid(target);
   ASSERT_NE(g, nullptr);
   p.socket_group = g->gr_name;
@@ -529,7 +534,11 @@ TEST(UnixCommandServer, ThreadRunsSchedOtherEvenWhenStartedFromAFifoThread) {
                       &err);
   });
   starter.join();
-  if (!fifo) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs CAP_SYS_NICE or RLIMIT_RTPRIO): not checked";
+  if (!fifo) {
+    // Root (CI, the vehicle) must be able to: there the property is always checked.
+    ASSERT_NE(::geteuid(), 0u) << "root was refused SCHED_FIFO";
+    GTEST_SKIP() << "SCHED_FIFO not permitted here (needs CAP_SYS_NICE or RLIMIT_RTPRIO): not checked";
+  }
   ASSERT_TRUE(started) << err;
   ASSERT_EQ(dops::request(d.file("fc.sock"), "x", 2.0).status, dops::RequestStatus::kOk);
   EXPECT_EQ(policy.load(), SCHED_OTHER);
