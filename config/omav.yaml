@@ -217,6 +217,36 @@ operator:
   max_line_bytes: 512                    # a longer request line: line_too_long, closed
   client_timeout_s: 5.0                  # no complete line within this: timeout, closed
 
+# Flight modes (issue 12; app/flight/mode_machine.hpp, docs/flight-modes.md): what takeoff,
+# land, hold, goto and track plan, the pre-arm checks and the degraded-state rule. Every plan is
+# made inside the NMPC's own wrench and wrench-rate bounds (nmpc: below) times `margin`.
+flight:
+  reference:
+    margin: 0.8                          # fraction of each NMPC bound a plan may use, (0.05, 1]
+    min_duration_s: 0.2                  # shortest go-to / blend tried
+    max_duration_s: 20.0                 # none feasible up to this: the command is refused
+  failsafe_min_duration_s: 2.0           # a failsafe's stop / landing blend lasts at least this
+  takeoff:
+    height_m: 1.0                        # `takeoff` without Z: climb this far above the start
+    max_height_m: 10.0                   # `takeoff Z` above this is refused
+    climb_rate_m_s: 0.5                  # peak vertical speed
+    accel_m_s2: 0.5                      # peak vertical acceleration
+  land:
+    descent_rate_m_s: 0.3                # final descent speed (until touchdown)
+    accel_m_s2: 0.5                      # peak vertical acceleration reaching it
+  touchdown:                             # in land: |v_z| below max_speed_m_s while the reference
+    max_speed_m_s: 0.1                   # is min_lag_m below the vehicle, for time_s: touchdown,
+    min_lag_m: 0.05                      # disarm
+    time_s: 0.5
+  prearm:                                # `arm` needs, over the last window_s: no sample withheld,
+    window_s: 1.0                        # at least min_sample_rate_hz new samples; and the vehicle
+    min_sample_rate_hz: 50.0             # at rest (|v| and |w| below these)
+    max_speed_m_s: 0.1
+    max_rate_rad_s: 0.1
+  degraded:                              # flying: more than max_withheld_fraction of the new samples
+    window_s: 1.0                        # of the last window_s withheld (invalid, stale, future,
+    max_withheld_fraction: 0.3           # gated): land
+
 # NMPC (paper section III-B, eq. 9-15; issue 3). Real-time iteration, multiple shooting,
 # Riccati interior-point QP. Weights are the diagonals of Q (on h of eq. 12: wrench minus its
 # feed-forward, position, world velocity, q_err of eq. 13, body rate) and R (wrench rates).

@@ -10,6 +10,8 @@
 #include "app/flight/allocation_task.hpp"
 #include "app/flight/control_task.hpp"
 #include "app/flight/failsafe.hpp"
+#include "app/flight/mode_machine.hpp"
+#include "app/flight/mode_reference.hpp"
 #include "core/control/disturbance_observer.hpp"
 #include "core/control/wrench_controller.hpp"
 #include "hal/state_input.hpp"
@@ -23,6 +25,8 @@ struct StateEstimate {
   bool flying{false};           // taken off and not disarmed since
   std::int64_t takeoff_ns{0};   // runtime time of take-off (flight time 0)
   std::uint32_t flight{0};      // take-off count: a new value resets the control half
+  ModeReference ref;            // the reference the modes fly (flight time), as the
+                                // allocation half has it (app/flight/mode_reference.hpp)
 };
 
 struct TrajectoryMsg {
@@ -33,12 +37,23 @@ struct TrajectoryMsg {
   std::int64_t published_ns{0}; // runtime time of the control tick
   std::uint32_t flight{0};      // the take-off it belongs to (0: none yet)
   std::int64_t x0_stamp_ns{-1}; // runtime stamp of the state sample `traj` was planned from
+  std::uint32_t ref_gen{0};     // generation of the ModeReference it planned with ...
+  std::int32_t ref_slot{-1};    // ... and the trajectory slot that one reads (-1: none)
 };
 
 /// The allocation half's view, one snapshot per allocation tick.
 struct AllocationStatus {
   std::int64_t now_ns{0};
-  FlightMode mode{FlightMode::kDisarmed};
+  FlightMode mode{FlightMode::kDisarmed};  // the supervisor's (app/flight/failsafe.hpp)
+  Mode flight_mode{Mode::kDisarmed};       // the flight mode (app/flight/mode_machine.hpp)
+  ModeCause mode_cause{ModeCause::kNone};  // why the mode machine last changed it by itself
+  ReferenceKind reference{ReferenceKind::kHold};
+  std::uint32_t mode_changes{0};
+  std::uint32_t prearm_failures{0};        // PrearmCheck bits failing at this tick
+  std::uint64_t commands_accepted{0}, commands_refused{0};  // operator commands
+  int plan_evaluations{0};                 // reference evaluations of the last plan
+  std::uint32_t slots_in_use{0};           // trajectory slots either half may still read
+  bool state_degraded{false};
   ControlSource source{ControlSource::kZero};
   FailsafeReason reason{FailsafeReason::kNone};
   std::uint32_t transitions{0};

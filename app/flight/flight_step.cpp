@@ -40,7 +40,12 @@ FlightStep::FlightStep(const FlightStepParams& p, const FlightParts& parts) noex
       guarded_(*parts.output),
       alloc_task_(*parts.allocator, guarded_, p.allocation_period_s),
       fsm_(p.failsafe),
-      control_(*parts.controller, *parts.reference, est_input_, control_params(p, age_), parts.stopwatch) {}
+      mode_(p.modes, p.model, parts.slots),
+      control_(*parts.controller, ctrl_ref_, est_input_, control_params(p, age_), parts.stopwatch) {
+  const double ticks_per_s = 1.0 / p.allocation_period_s;
+  prearm_window_.set_length(static_cast<int>(std::lround(p.modes.prearm.window_s * ticks_per_s)));
+  degraded_window_.set_length(static_cast<int>(std::lround(p.modes.degraded.window_s * ticks_per_s)));
+}
 
 // ---- allocation half ---------------------------------------------------------------------------
 
@@ -52,6 +57,7 @@ void FlightStep::observe(std::int64_t now_ns, const hal::StateMeasurement& m) no
   if (raw_ok_) last_good_q_ = m.x.q_WB.normalized();
   if (!fresh_seq) return;
   ++st_.samples_new;
+  ++tick_new_;
 
   bool accept = raw_ok_;
   if (!raw_ok_) {
@@ -97,6 +103,7 @@ void FlightStep::observe(std::int64_t now_ns, const hal::StateMeasurement& m) no
     have_gated_ = true;
   } else {
     ++st_.samples_withheld;
+    ++tick_withheld_;
   }
 }
 
@@ -112,6 +119,7 @@ StateEstimate FlightStep::estimate() const noexcept {
   e.flying = flying_;
   e.takeoff_ns = takeoff_ns_;
   e.flight = flight_;
+  e.ref = mode_.reference();
   return e;
 }
 
@@ -158,7 +166,7 @@ AllocationTickResult FlightStep::output(ControlSource src, std::int64_t now_ns, 
       ci.x.q_WB.normalize();
       ci.w_applied = last_w_cmd_;
       ci.d_hat = d_hat();
-      ci.ref = parts_.reference;
+      ci.ref = &mode_.reference();
       WrenchTrajectory pd;
       parts_.pd->compute(ci, pd);
       return alloc_task_.step_wrench(now_ns, pd.w0, Vec6::Zero(), true);
@@ -178,7 +186,7 @@ AllocationTickResult FlightStep::output(ControlSource src, std::int64_t now_ns, 
 
 void FlightStep::fill_log(double t_flight, const AllocationTickResult& r, LogSample& s) const noexcept {
   s.t_s = t_flight;
-  const ReferencePoint rp = parts_.reference->evaluate(t_flight);
+  const ReferencePoint rp = mode_.reference().evaluate(t_flight);
   s.p_ref_W_m = rp.p_W_m;
   s.euler_ref_rad = euler_zyx(rp.q_WB);
   s.v_ref_W_m_s = rp.v_W_m_s;
@@ -198,6 +206,30 @@ void FlightStep::fill_log(double t_flight, const AllocationTickResult& r, LogSam
   s.saturated = r.alloc.saturated;
   s.controller_status =
       (have_traj_ && traj_in_.flight == flight_) ? static_cast<std::uint8_t>(traj_in_.status) : 0;
+  s.mode = static_cast<std::uint8_t>(mode_.mode());
+}
+
+std::uint32_t FlightStep::prearm_failures(std::int64_t read_ns, const AllocationInput& in) const noexcept {
+  const ModeParams& mp = p_.modes;
+  std::uint32_t f = 0;
+  const bool fresh = have_gated_ && raw_ok_ && classify_age(read_ns, gated_.stamp_ns, age_) == SampleAge::kFresh;
+  if (!fresh) f |= kPrearmNoState;
+  const double window_s = prearm_window_.length() * p_.allocation_period_s;
+  if (!prearm_window_.full() || prearm_window_.withheld() > 0 ||
+      prearm_window_.new_samples() < mp.prearm.min_sample_rate_hz * window_s)
+    f |= kPrearmStateStream;
+  if (guarded_.error_streak() > 0 || !in.actuators_answering) f |= kPrearmActuators;
+  if (parts_.reference != nullptr && !reference_point_valid(parts_.reference->evaluate(0.0))) f |= kPrearmReference;
+  if (have_gated_ && (gated_.x.v_W_m_s().norm() > mp.prearm.max_speed_m_s ||
+                      gated_.x.w_B_rad_s.norm() > mp.prearm.max_rate_rad_s || !state_is_finite(gated_.x)))
+    f |= kPrearmNotAtRest;
+  if (in.shutdown) f |= kPrearmSupervisor;
+  return f;
+}
+
+bool FlightStep::state_degraded() const noexcept {
+  const std::uint32_t n = degraded_window_.new_samples();
+  return n > 0 && degraded_window_.withheld() > p_.modes.degraded.max_withheld_fraction * n;
 }
 
 AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput& in) noexcept {
@@ -206,7 +238,12 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   if (in.trajectory != nullptr) {
     traj_in_ = *in.trajectory;
     have_traj_ = true;
+    ctrl_ack_gen_ = traj_in_.ref_gen;
+    ctrl_ack_slot_ = traj_in_.ref_slot;
   }
+  prearm_window_.push(tick_new_, tick_withheld_);
+  degraded_window_.push(flying_ ? tick_new_ : 0, flying_ ? tick_withheld_ : 0);
+  tick_new_ = tick_withheld_ = 0;
 
   FailsafeInputs fi;
   fi.t_s = hal::ns_to_s(now_ns);
@@ -219,6 +256,24 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   fi.actuator_error_streak = guarded_.error_streak();
   fi.output_invalid = guarded_.last_invalid();
   AllocationOutput out;
+
+  // The flight modes: the operator's command (or the shell's), pre-arm, touchdown.
+  ModeInputs mi;
+  mi.t_s = flying_ ? hal::flight_time_s(now_ns, takeoff_ns_) : 0.0;
+  mi.flying = flying_;
+  mi.supervisor = fsm_.mode();
+  mi.reason = fsm_.reason();
+  mi.state_usable = have_gated_ && raw_ok_ && fi.state_age == SampleAge::kFresh;
+  mi.x = have_gated_ ? &gated_.x : nullptr;
+  mi.prearm_failures = prearm_failures(read_ns, in);
+  mi.state_degraded = flying_ && state_degraded();
+  Command cmd = in.command;
+  if (cmd == Command::kTrack && parts_.reference != nullptr) cmd = mode_.fly_scenario(*parts_.reference, mi);
+  const Command mode_cmd = mode_.command(in.op, mi, in.op != nullptr ? &out.reply : nullptr);
+  out.replied = in.op != nullptr;
+  if (mode_cmd == Command::kDisarm || cmd == Command::kNone) cmd = mode_cmd == Command::kNone ? cmd : mode_cmd;
+  fi.command = cmd;
+
   out.source = fsm_.step(fi);
   if (out.source == ControlSource::kNmpc && !flying_) {
     take_off(now_ns);
@@ -229,6 +284,17 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
     observer_ready_ = false;
   }
   const double t_flight = flying_ ? hal::flight_time_s(now_ns, takeoff_ns_) : 0.0;
+  mi.t_s = t_flight;
+  mi.flying = flying_;
+  mode_.update(mi, fsm_.mode(), fsm_.reason());
+  // Trajectory slots the halves may still read: the current reference's, and every one used
+  // since the control half last acknowledged the current generation.
+  const ModeReference& ref = mode_.reference();
+  if (ref.generation() != ref_gen_seen_) {
+    ref_gen_seen_ = ref.generation();
+    pending_slots_ |= slot_bit(ref.slot());
+  }
+  if (ctrl_ack_gen_ == ref.generation()) pending_slots_ = slot_bit(ref.slot());
 
   out.tick = output(out.source, now_ns, t_flight);
   const AllocationTickResult& r = out.tick;
@@ -258,6 +324,16 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   st_.takeoff_ns = takeoff_ns_;
   st_.flight = flight_;
   st_.nmpc_bad_streak = fi.nmpc_bad_streak;
+  st_.flight_mode = mode_.mode();
+  st_.mode_cause = mode_.cause();
+  st_.reference = ref.kind();
+  st_.mode_changes = mode_.mode_changes();
+  st_.prearm_failures = mi.prearm_failures;
+  st_.commands_accepted = mode_.accepted();
+  st_.commands_refused = mode_.refused();
+  st_.plan_evaluations = mode_.last_plan_evaluations();
+  st_.slots_in_use = pending_slots_ | slot_bit(ref.slot()) | slot_bit(ctrl_ack_slot_);
+  st_.state_degraded = mi.state_degraded;
   st_.blocked_commands = guarded_.blocked();
   st_.output_errors = guarded_.errors();
   if (parts_.observer != nullptr) st_.observer = parts_.observer->health();
@@ -289,6 +365,7 @@ ControlOutput FlightStep::control(std::int64_t now_ns, const StateEstimate& est,
       ctrl_x0_stamp_ns_ = -1;
     }
     est_input_.set(est);
+    ctrl_ref_ = est.ref;
     out.tick = control_.step(now_ns, est.d_hat, ctrl_traj_);
     const ControllerStatus s = out.tick.status;
     // A refused input (stale, future-stamped, invalid) counts as a bad cycle like a failed
@@ -307,6 +384,8 @@ ControlOutput FlightStep::control(std::int64_t now_ns, const StateEstimate& est,
     out.msg.x0_stamp_ns = ctrl_x0_stamp_ns_;
     cst_.last_status = s;
   }
+  out.msg.ref_gen = est.ref.generation();
+  out.msg.ref_slot = est.ref.slot();
   out.msg.bad_streak = ctrl_streak_;
   out.msg.tick = control_.counters().ticks;
   cst_.bad_streak = ctrl_streak_;

@@ -28,6 +28,11 @@
 #include "app/flight/flight_messages.hpp"
 #include "app/flight/guarded_output.hpp"
 #include "app/flight/log_sample.hpp"
+#include "app/flight/mode_machine.hpp"
+#include "app/flight/mode_params.hpp"
+#include "app/flight/operator_command.hpp"
+#include "app/flight/sample_window.hpp"
+#include "app/flight/trajectory_slots.hpp"
 #include "app/flight/state_age.hpp"
 #include "core/allocation/allocator.hpp"
 #include "core/control/disturbance_observer.hpp"
@@ -46,6 +51,7 @@ struct FlightStepParams {
   int max_sample_gap_periods{4};       // a longer gap between samples: EKF resync
   std::int64_t takeoff_grid_ns{0};     // take-off instant floored to this grid (a simulated world's
                                        // sample period, so samples fall on its phase); 0: none
+  ModeParams modes;                    // flight modes (config `flight:`), bounds from the NMPC's
 };
 
 /// The parts the step drives (owned by the caller, configured at start-up).
@@ -54,16 +60,20 @@ struct FlightParts {
   DisturbanceObserver* observer{nullptr};  // allocation half; may be null
   WrenchController* pd{nullptr};           // allocation half: failsafe controller
   Allocator* allocator{nullptr};
-  const Reference* reference{nullptr};     // in flight time (t = 0 at take-off)
+  const Reference* reference{nullptr};     // the scenario (legacy Command::kTrack), flight time; may be null
   hal::ActuatorOutput* output{nullptr};    // the HAL (behind the step's output guard)
   const hal::Clock* stopwatch{nullptr};    // compute-time measurement only; may be null
+  const TrajectorySlots* slots{nullptr};   // `track` trajectories (may be null: track refused)
 };
 
 /// What the allocation half gets each tick besides `now`.
 struct AllocationInput {
   const hal::StateMeasurement* sample{nullptr};  // newest from the HAL (null: none / already observed)
   const TrajectoryMsg* trajectory{nullptr};      // newest from the control half (null: none new)
-  Command command{Command::kNone};               // operator command, consumed this tick
+  Command command{Command::kNone};               // shell command (kArm; kTrack = fly the scenario;
+                                                 // kDisarm), consumed this tick
+  const OperatorCommand* op{nullptr};            // operator command (omav_ctl, mission), this tick
+  bool actuators_answering{true};                // the HAL hears its actuators (pre-arm)
   bool shutdown{false};                          // SIGINT/SIGTERM
   // When the inputs were read (the shell's clock after the HAL read), for the age rule: a
   // tick that runs late must not find a sample stamped after its scheduled `now` "in the
@@ -78,6 +88,8 @@ struct AllocationOutput {
   // First tick applying a new NMPC plan: the stamp of the sample it was planned from (the
   // shell measures sample-to-actuation latency from it); -1 otherwise.
   std::int64_t plan_x0_stamp_ns{-1};
+  bool replied{false};           // `op` was given: its reply
+  CommandReply reply;
   bool log_valid{false};         // flying: `log` is this tick's log.csv row
   LogSample log;
   AllocationStatus status;
@@ -119,6 +131,7 @@ class FlightStep {
   const StateAgeRule& age_rule() const noexcept { return age_; }
   /// The last command that reached the HAL (allocation half).
   const hal::ActuatorCommand& last_sent() const noexcept { return guarded_.last_sent(); }
+  const ModeMachine& modes() const noexcept { return mode_; }
 
  private:
   // The control half's state input: the estimate handed to control().
@@ -140,6 +153,8 @@ class FlightStep {
   };
 
   void take_off(std::int64_t now_ns) noexcept;
+  std::uint32_t prearm_failures(std::int64_t read_ns, const AllocationInput& in) const noexcept;
+  bool state_degraded() const noexcept;
   std::int32_t control_bad_streak(std::int64_t now_ns) const noexcept;
   AllocationTickResult output(ControlSource src, std::int64_t now_ns, double t_flight) noexcept;
   void fill_log(double t_flight, const AllocationTickResult& r, LogSample& s) const noexcept;
@@ -171,8 +186,16 @@ class FlightStep {
   std::uint32_t flight_{0};
   Wrench last_w_cmd_;
   AllocationStatus st_;
+  ModeMachine mode_;
+  SampleWindow prearm_window_, degraded_window_;
+  std::uint32_t tick_new_{0}, tick_withheld_{0};  // this tick's samples (observe())
+  std::uint32_t ref_gen_seen_{0};
+  std::uint32_t pending_slots_{0};    // slots of references not yet acknowledged by the control half
+  std::uint32_t ctrl_ack_gen_{0};     // newest reference generation the control half planned with
+  std::int32_t ctrl_ack_slot_{-1};
 
   // Control half.
+  ModeReference ctrl_ref_;            // the reference of the newest estimate
   EstimateInput est_input_;
   ControlTask control_;
   WrenchTrajectory ctrl_traj_;

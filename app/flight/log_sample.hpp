@@ -29,6 +29,7 @@ struct LogSample {
   double tilt_cmd_rate_rad_s{0.0};    // max over units of |Δα_cmd| / period
   bool saturated{false};
   std::uint8_t controller_status{0};
+  std::uint8_t mode{0};               // flight::Mode (app/flight/mode_machine.hpp), log.csv `mode`
 };
 
 /// Ground truth of a simulated plant (log only, never used for control).

@@ -15,7 +15,7 @@ void write_log_csv_header(std::FILE* o, int n_units, int n_rotors) {
   for (int i = 0; i < n_units; ++i) std::fprintf(o, ",tilt%d_rad", i);
   for (int i = 0; i < n_units; ++i) std::fprintf(o, ",tilt%d_rate_eq8_rad_s", i);
   for (int i = 0; i < n_units; ++i) std::fprintf(o, ",tilt%d_rate_rad_s", i);
-  std::fprintf(o, "\n");
+  std::fprintf(o, ",mode\n");
 }
 
 void write_log_csv_row(std::FILE* o, const flight::LogSample& s, int n_units, int n_rotors) {
@@ -33,7 +33,7 @@ void write_log_csv_row(std::FILE* o, const flight::LogSample& s, int n_units, in
   for (int i = 0; i < n_units; ++i) std::fprintf(o, ",%.6g", s.tilt_rad[static_cast<std::size_t>(i)]);
   for (int i = 0; i < n_units; ++i) std::fprintf(o, ",%.6g", s.tilt_rate_eq8_rad_s[static_cast<std::size_t>(i)]);
   for (int i = 0; i < n_units; ++i) std::fprintf(o, ",%.6g", s.tilt_rate_rad_s[static_cast<std::size_t>(i)]);
-  std::fprintf(o, "\n");
+  std::fprintf(o, ",%d\n", s.mode);
 }
 
 }  // namespace omav::telemetry

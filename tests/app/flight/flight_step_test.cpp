@@ -411,9 +411,15 @@ TEST(FlightStep, ActuatorErrorsEnterFailsafeAndDisarmWhenTheyPersist) {
   const int nmpc = r.ticks_while(ControlSource::kNmpc, 100);
   EXPECT_EQ(nmpc, 10) << "actuator_error_cycles = 10";
   EXPECT_EQ(r.last.status.reason, FailsafeReason::kActuatorError);
+  // The failsafe lands (docs/flight-modes.md); this rig's vehicle does not move, so the
+  // descending reference leaves it behind: touchdown, disarm (the disarm after
+  // actuator_disarm_cycles persisting errors: flight_modes_test.cpp, failsafe_test.cpp).
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kLand);
+  EXPECT_EQ(r.last.status.mode_cause, ModeCause::kActuatorFailsafe);
   r.ticks_while(ControlSource::kPd, 1000);
   EXPECT_EQ(r.last.status.mode, FlightMode::kDisarmed);
-  EXPECT_GE(r.last.status.output_errors, 200u);
+  EXPECT_EQ(r.last.status.mode_cause, ModeCause::kTouchdown);
+  EXPECT_GE(r.last.status.output_errors, 100u);
   r.out.fail = false;
   EXPECT_EQ(r.tick().source, ControlSource::kZero) << "latched until re-armed";
 }
