@@ -48,6 +48,14 @@ sim:
     attitude_deg: 0.2
     velocity_m_s: 0.02
     rate_rad_s: 0.01
+  # The ground, for runs that start landed (omav_sim --mission, omav_fc waiting for `arm`; the
+  # --scenario runs start in the air without it). Flat and level; contact model in
+  # sim_hal/plant/ground.hpp (inelastic, no tipping, static friction while resting).
+  ground:
+    z_m: 0.0                             # world z of the CoM when landed (gear height included)
+    start_x_m: 0.0                       # where the vehicle stands at the start (CoM, world)
+    start_y_m: 0.0
+    start_yaw_rad: 0.0                   # heading at the start, about +z_W
   # `--disturbance default`: the project's standard set (results compare across the project).
   # `--disturbance off` zeroes everything in this block (actuator dynamics and noise stay).
   disturbance:

@@ -1,6 +1,9 @@
 #include "app/config/sim_config.hpp"
 
 namespace omav::config {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, bool disturbances) {
   const YamlNode s = root.child("sim");
@@ -19,6 +22,14 @@ sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, b
   p.noise.attitude_rad = n.non_negative("attitude_deg") * 3.14159265358979323846 / 180.0;
   p.noise.velocity_m_s = n.non_negative("velocity_m_s");
   p.noise.rate_rad_s = n.non_negative("rate_rad_s");
+  // The ground (used only where the composer enables it: runs that start landed). z_m is the
+  // CoM's height when landed; 1 km bounds a world origin near the field (a lost exponent or
+  // mm as m fails).
+  const YamlNode g = s.child("ground");
+  p.ground.z_m = g.in_range("z_m", -1000.0, 1000.0);
+  p.ground.start_x_m = g.in_range("start_x_m", -1000.0, 1000.0);
+  p.ground.start_y_m = g.in_range("start_y_m", -1000.0, 1000.0);
+  p.ground.start_yaw_rad = g.in_range("start_yaw_rad", -2.0 * kPi, 2.0 * kPi);
 
   // Parsed (and validated) whether or not they are used.
   const YamlNode d = s.child("disturbance");
@@ -51,6 +62,8 @@ KeyField sim_keys() {
                       value("servo_time_constant_s"), value("seed"),
                       key("noise", mapping({value("position_m"), value("attitude_deg"), value("velocity_m_s"),
                                             value("rate_rad_s")})),
+                      key("ground", mapping({value("z_m"), value("start_x_m"), value("start_y_m"),
+                                             value("start_yaw_rad")})),
                       key("disturbance", mapping({value("force_W_N"), value("torque_B_Nm"), value("gust_std_N"),
                                                   value("gust_time_constant_s"), value("mass_scale"),
                                                   value("inertia_scale"), value("thrust_coeff_scale"),

@@ -44,6 +44,15 @@ void Plant::reset(const RigidBodyState& x0) noexcept {
   cmd_.tilt_rad = tilt_rad_;
   cmd_.rotor_speed_rad_s = rotor_rad_s_;
   w_act_ = actuator_wrench();
+  on_ground_ = p_.ground.enabled && x_.p_W_m.z() <= p_.ground.z_m;
+}
+
+void Plant::reset_disarmed(const RigidBodyState& x0) noexcept {
+  reset(x0);
+  rotor_rad_s_.fill(0.0);
+  cmd_.armed = false;
+  cmd_.rotor_speed_rad_s = rotor_rad_s_;
+  w_act_ = actuator_wrench();
 }
 
 Wrench Plant::actuator_wrench() const noexcept {
@@ -86,7 +95,15 @@ void Plant::step() noexcept {
     for (int k = 0; k < 3; ++k) gust_W_N_(k) = phi * gust_W_N_(k) + s * normal_(rng_);
   }
 
-  x_ = rigid_body_rk4(body_, x_, w_act_, disturbance(), dt);
+  if (p_.ground.enabled) {
+    const RigidBodyState before = x_;
+    const Disturbance d = disturbance();
+    x_ = rigid_body_rk4(body_, before, w_act_, d, dt);
+    const double F_z = net_vertical_force_W_N(body_, before.q_WB, w_act_.f_B_N, d.df_W_N);
+    on_ground_ = apply_ground_contact(p_.ground.z_m, before, F_z, x_);
+  } else {
+    x_ = rigid_body_rk4(body_, x_, w_act_, disturbance(), dt);  // free space (bit-identical to no ground)
+  }
   t_ns_ += dt_ns_;
   t_s_ = static_cast<double>(t_ns_) * 1e-9;
 }

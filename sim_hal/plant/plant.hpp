@@ -4,12 +4,15 @@
 // from the actual rotor speeds and tilt angles through the true geometry (with optional model
 // mismatch and CoM offset), external disturbances (constant world force, constant body
 // torque, Ornstein-Uhlenbeck gusts) and noisy pose/twist samples. Deterministic per seed.
-// step() is noexcept and allocation-free.
+// Optionally a ground (PlantParams::ground.enabled; contact model in ground.hpp); without it
+// the vehicle flies in free space and falls through any height. step() is noexcept and
+// allocation-free.
 #include <array>
 #include <random>
 
 #include "hal/actuator_output.hpp"
 #include "hal/state_input.hpp"
+#include "sim_hal/plant/ground.hpp"
 #include "sim_hal/plant/plant_params.hpp"
 
 namespace omav::sim {
@@ -20,6 +23,11 @@ class Plant {
 
   /// Place the vehicle (at rest unless the state says otherwise) with actuators at hover.
   void reset(const RigidBodyState& x0) noexcept;
+  /// Place the vehicle (at rest unless the state says otherwise) with the rotors stopped, the
+  /// tilts at their rest angles and the held command disarmed: the state of a vehicle waiting
+  /// for `arm`. On the ground: reset_disarmed(ground_start_state(params().ground)) with
+  /// ground.enabled set before construction.
+  void reset_disarmed(const RigidBodyState& x0) noexcept;
   /// Latest actuator command (held until the next one).
   void set_command(const hal::ActuatorCommand& cmd) noexcept { cmd_ = cmd; }
   /// Advance by one physics step 1/physics_rate_hz.
@@ -28,6 +36,9 @@ class Plant {
   double time_s() const noexcept { return t_s_; }
   std::int64_t time_ns() const noexcept { return t_ns_; }
   const RigidBodyState& state() const noexcept { return x_; }
+  /// In contact with the ground in the last step (ground.hpp: p⁺_z ≤ z_m), or, before the first
+  /// step, placed at or below z_m. Always false with the ground disabled.
+  bool on_ground() const noexcept { return on_ground_; }
   /// Noisy sample of the current state (pose and twist), stamped now.
   hal::StateMeasurement measure() noexcept;
   /// Sample of the exact state, stamped now, without sensor noise: the noise sequence is not
@@ -56,6 +67,7 @@ class Plant {
   std::int64_t t_ns_{0};
   std::uint32_t seq_{0};
   RigidBodyState x_;
+  bool on_ground_{false};
   hal::ActuatorCommand cmd_;
   std::array<double, kMaxTiltUnits> tilt_rad_{};
   std::array<double, kMaxTiltUnits> tilt_rate_rad_s_{};

@@ -26,6 +26,17 @@ struct SensorNoise {
   double rate_rad_s{0.0};
 };
 
+/// A flat, level ground (the contact model is in ground.hpp). The CoM, the vehicle's reference
+/// point, rests at world height z_m on it: z_m includes the landing-gear height (CoM above the
+/// feet), it is not the height of the ground surface itself.
+struct GroundParams {
+  bool enabled{false};        // set by the composer for runs that start on the ground; not a config key
+  double z_m{0.0};            // world z of the CoM when landed   (sim.ground.z_m)
+  double start_x_m{0.0};      // ground start of the CoM, world x  (sim.ground.start_x_m)
+  double start_y_m{0.0};      // ground start of the CoM, world y  (sim.ground.start_y_m)
+  double start_yaw_rad{0.0};  // ground start heading about +z_W  (sim.ground.start_yaw_rad)
+};
+
 struct PlantParams {
   RigidBodyParams body;            // the controller's model; the plant applies `mismatch`
   PlatformGeometry geometry;       // the controller's geometry; the plant applies `mismatch`
@@ -34,6 +45,7 @@ struct PlantParams {
   Vec3 torque_disturbance_B_Nm{Vec3::Zero()};
   GustParams gust;
   SensorNoise noise;
+  GroundParams ground;                  // off by default: the vehicle flies in free space
   double rotor_time_constant_s{0.02};   // first-order lag of rotor speed
   double servo_time_constant_s{0.02};   // first-order lag of the tilt servo, then rate limit
   double physics_rate_hz{1000.0};
