@@ -11,7 +11,8 @@
 //   resting      ⇔  contact ∧ F_z ≤ 0: the ground carries the vehicle and static friction holds
 //                   it: p = (p⁻_x, p⁻_y, z_m), q = q⁻, v_B = 0, w_B = 0
 //   otherwise    (contact, F_z > 0: lifting while still moving down): p_z = z_m and the world
-//                   vertical velocity is clipped, v_W,z = max(v_W,z, 0) with v_W = R(q⁺) v_B⁺;
+//                   vertical velocity is clipped, v_W,z = max(v_W,z, 0) with v_W = R(q⁺) v_B⁺
+//                   (v_B = R(q⁺)ᵀ v_W: zero up to the rounding of that round trip, ~1e-16 |v|);
 //                   horizontal velocity, attitude and body rate stay as integrated
 //   no contact   x = x⁺ (free flight, also the take-off: once F_z > 0 the RK4 step lifts the
 //                   CoM above z_m and nothing here acts)

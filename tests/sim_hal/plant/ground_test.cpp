@@ -282,6 +282,34 @@ TEST(Ground, TouchdownWhileMovingAndSpinningStopsEverything) {
   EXPECT_NEAR(plant.state().p_W_m.head<2>().norm(), std::sqrt(1.25) * t_td, std::sqrt(1.25) * 2 * kDt);
 }
 
+// A touchdown while the net force already lifts (a landing flare too late): the step that
+// would end below z_m ends on it with the downward velocity removed and the horizontal one
+// kept; the next step accelerates up from v_z = 0 at (T − m g)/m.
+TEST(Ground, TouchdownUnderUpwardNetForceStopsAtZmAndLiftsOffAgain) {
+  const double z_m = 0.05;
+  const PlantParams p = ground_params(z_m);
+  Plant plant(p);
+  RigidBodyState x0;
+  x0.p_W_m = Vec3(0.0, 0.0, z_m + 0.001);
+  x0.v_B_m_s = Vec3(0.4, 0.0, -2.0);  // reaches z_m within the first 1 ms step
+  plant.reset(x0);                     // rotors at hover speed
+  const double w_c = speed_for_weight_factor(p, 1.2);
+  plant.set_command(equal_rotor_command(p.geometry, w_c));
+  plant.step();
+  ASSERT_TRUE(plant.on_ground());
+  EXPECT_EQ(plant.state().p_W_m.z(), z_m);
+  // Zero up to the rounding of the world → body → world round trip (ulp of |v| ≈ 2 m/s).
+  EXPECT_NEAR(plant.state().v_W_m_s().z(), 0.0, 1e-15);
+  EXPECT_NEAR(plant.state().v_W_m_s().x(), 0.4, 1e-12);  // frictionless: not resting
+  const double alpha = 1.0 - std::exp(-kDt / p.rotor_time_constant_s);
+  const double w_2 = w_c + (speed_for_weight_factor(p, 1.0) - w_c) * (1.0 - alpha) * (1.0 - alpha);
+  const double n_kf = p.geometry.n_rotors() * p.geometry.rotor.thrust_coeff_N_s2;
+  plant.step();
+  EXPECT_FALSE(plant.on_ground());
+  EXPECT_GT(plant.state().p_W_m.z(), z_m);
+  EXPECT_NEAR(plant.state().v_W_m_s().z() / kDt, (n_kf * w_2 * w_2 - kMass * kG) / kMass, 1e-9);
+}
+
 // The contact function alone, for the branch the plant reaches only briefly: a step that ends
 // below z_m while the net force already lifts (landing flare) keeps the horizontal world
 // velocity and the rotation and removes only the downward velocity; body/world conversion
