@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <tuple>
 
 #include "core/allocation/allocator.hpp"
 #include "core/allocation/radial_geometry.hpp"
@@ -160,6 +161,67 @@ TEST(Ground, ThrustAboveWeightLiftsOffWithNetForceOverMass) {
   EXPECT_NEAR(plant.state().p_W_m.z(), z_expected, 1e-9);
   EXPECT_GT(plant.state().p_W_m.z(), 0.05);  // ≈ ½·0.2g·(0.3 s)² minus the lag's share
   EXPECT_NEAR(plant.state().p_W_m.head<2>().norm(), 0.0, 1e-9);
+}
+
+// F_z is the world vertical force: on a vehicle landed with a 0.3 rad roll, the thrust along
+// z_B counts with cos 0.3 = 0.955; 1.02 m g of thrust (0.975 m g vertical) keeps it down,
+// 1.10 m g (1.051 m g vertical) lifts it at (T cos 0.3 − m g)/m.
+TEST(Ground, OnlyTheWorldVerticalThrustOfATiltedVehicleLiftsIt) {
+  const PlantParams p = ground_params(0.0);
+  RigidBodyState x0;
+  x0.q_WB = Quat(Eigen::AngleAxisd(0.3, Vec3::UnitX()));
+  const double alpha = 1.0 - std::exp(-kDt / p.rotor_time_constant_s);
+  const double n_kf = p.geometry.n_rotors() * p.geometry.rotor.thrust_coeff_N_s2;
+  {
+    Plant plant(p);
+    plant.reset_disarmed(x0);
+    plant.set_command(equal_rotor_command(p.geometry, speed_for_weight_factor(p, 1.02)));
+    for (int k = 0; k < 1000; ++k) {
+      plant.step();
+      ASSERT_TRUE(same_bits(plant.state(), x0)) << "moved at step " << k;
+    }
+  }
+  Plant plant(p);
+  plant.reset_disarmed(x0);
+  const double w_c = speed_for_weight_factor(p, 1.10);
+  plant.set_command(equal_rotor_command(p.geometry, w_c));
+  for (int k = 1; k <= 1000; ++k) {
+    plant.step();
+    const double w_k = w_c * (1.0 - std::pow(1.0 - alpha, k));
+    const double T_z = n_kf * w_k * w_k * std::cos(0.3);
+    if (T_z < kMass * kG * (1.0 - 1e-9)) {
+      ASSERT_TRUE(same_bits(plant.state(), x0)) << "moved at step " << k;
+    } else if (T_z > kMass * kG * (1.0 + 1e-9)) {
+      ASSERT_FALSE(plant.on_ground()) << k;
+      EXPECT_NEAR(plant.state().v_W_m_s().z() / kDt, (T_z - kMass * kG) / kMass, 1e-8);
+      return;
+    }
+  }
+  FAIL() << "never lifted off";
+}
+
+// The world force disturbance is part of F_z: an updraft of 0.2 m g lifts a vehicle whose
+// 0.9 m g of thrust alone would not; a down-force of 0.2 m g holds one with 1.1 m g down.
+TEST(Ground, TheWorldForceDisturbanceCountsInTheNetVerticalForce) {
+  const double mg = kMass * kG;
+  for (const auto& [thrust_factor, df_z, lifts] : {std::tuple<double, double, bool>{0.9, 0.2 * mg, true},
+                                                  std::tuple<double, double, bool>{1.1, -0.2 * mg, false}}) {
+    PlantParams p = ground_params(0.0);
+    p.force_disturbance_W_N = Vec3(0.0, 0.0, df_z);
+    Plant plant(p);
+    const RigidBodyState x0 = ground_start_state(p.ground);
+    plant.reset(x0);  // rotors at hover: thrust m g, then the lag towards the command
+    plant.set_command(equal_rotor_command(p.geometry, speed_for_weight_factor(p, thrust_factor)));
+    for (int k = 0; k < 500; ++k) plant.step();
+    if (lifts) {
+      // Net (0.9 + 0.2 − 1) m g after the lag: up ≈ ½ 0.1 g t², a few cm after 0.5 s.
+      EXPECT_GT(plant.state().p_W_m.z(), 0.05) << thrust_factor;
+      EXPECT_FALSE(plant.on_ground());
+    } else {
+      EXPECT_TRUE(same_bits(plant.state(), x0)) << thrust_factor;
+      EXPECT_TRUE(plant.on_ground());
+    }
+  }
 }
 
 // (b') Rotors stopped (waiting for `arm`), then the allocation's command for 1.1 × the hover
