@@ -22,6 +22,8 @@ class Plant {
   explicit Plant(const PlantParams& p);
 
   /// Place the vehicle (at rest unless the state says otherwise) with actuators at hover.
+  /// (For a start on the ground use reset_disarmed: at hover speed the net vertical force is
+  /// zero up to rounding, so the vehicle neither rests firmly nor lifts.)
   void reset(const RigidBodyState& x0) noexcept;
   /// Place the vehicle (at rest unless the state says otherwise) with the rotors stopped, the
   /// tilts at their rest angles and the held command disarmed: the state of a vehicle waiting
