@@ -224,6 +224,7 @@ operator:
   max_clients: 4                         # connections served at once; more: too_many_clients
   max_line_bytes: 512                    # a longer request line: line_too_long, closed
   client_timeout_s: 5.0                  # no complete line within this: timeout, closed
+  trajectory_slots: 3                    # `track FILE` trajectories held at once (3.5 MB each)
 
 # Flight modes (issue 12; app/flight/mode_machine.hpp, docs/flight-modes.md): what takeoff,
 # land, hold, goto and track plan, the pre-arm checks and the degraded-state rule. Every plan is

@@ -34,13 +34,16 @@ OperatorConfig parse_operator(const YamlNode& root) {
   // path; a 7-number goto is at most 179), tests/app/ops/command_text_test.cpp.
   p.max_line_bytes = static_cast<std::size_t>(o.integer("max_line_bytes", 256, 4096));
   p.client_timeout_s = o.in_range("client_timeout_s", 0.01, 60.0);
+  // >= 2: one being flown (or still read by the control half) and one to load the next into.
+  out.trajectory_slots = o.integer("trajectory_slots", 2, 16);
   return out;
 }
 
 KeyField operator_keys() {
   using namespace keys;
   return key("operator", mapping({value("socket_path"), value("socket_mode"), value("socket_group"),
-                                  value("max_clients"), value("max_line_bytes"), value("client_timeout_s")}));
+                                  value("max_clients"), value("max_line_bytes"), value("client_timeout_s"),
+                                  value("trajectory_slots")}));
 }
 
 }  // namespace omav::config

@@ -14,6 +14,7 @@ inline constexpr const char* kDefaultOperatorSocketPath = "/run/omav/omav_fc.soc
 
 struct OperatorConfig {
   drivers::ops::UnixCommandServerParams server;
+  int trajectory_slots{3};   // `track FILE` trajectories held at once (3.5 MB each, start-up)
 };
 
 OperatorConfig parse_operator(const YamlNode& root);

@@ -10,6 +10,6 @@ endif()
 add_executable(omav_fc ${_srcs})
 target_link_libraries(omav_fc PRIVATE omav_runtime omav_flight omav_faults omav_telemetry omav_config
                                       omav_sim_hal omav_drivers CLI11::CLI11 Threads::Threads)
-target_link_libraries(omav_fc PRIVATE omav_heap_hook omav_compose omav_trajectory)
+target_link_libraries(omav_fc PRIVATE omav_heap_hook omav_compose omav_trajectory omav_ops)
 target_compile_definitions(omav_fc PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omav_strict_warnings(omav_fc)

@@ -9,6 +9,7 @@ namespace omav::fc {
 
 namespace {
 std::int64_t period_ns(double hz) { return static_cast<std::int64_t>(1e9 / hz + 0.5); }
+constexpr std::uint64_t kOpsViewTicks = 4;  // OpsView every 4th allocation tick (50 Hz)
 
 const runtime::RtClock& clock_of(const FlightSetup& s) {
   return s.clock != nullptr ? *s.clock : runtime::monotonic_clock();
@@ -40,6 +41,11 @@ FlightRuntime::~FlightRuntime() {
 }
 
 double FlightRuntime::now_s() const noexcept { return hal::ns_to_s(time_.runtime_from_monotonic(clock_.now_ns())); }
+
+const OpsView& FlightRuntime::ops_view() noexcept {
+  ops_view_.read(ops_view_copy_);
+  return ops_view_copy_;
+}
 
 const flight::FlightStatus& FlightRuntime::status() noexcept {
   alloc_status_.read(status_.alloc);
@@ -176,9 +182,19 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
   in.trajectory = traj_.read(traj_in_) ? &traj_in_ : nullptr;
   in.command = static_cast<flight::Command>(cmd_.exchange(0, std::memory_order_acq_rel));
   in.shutdown = runtime::shutdown_requested();
+  if (s_.link != nullptr && s_.link->take(op_)) in.op = &op_;  // at most one per period
   flight::AllocationOutput out = step_.allocate(now, in);
   if (out.plan_x0_stamp_ns >= 0)  // the HAL write above used a plan from this sample
     sample_to_actuation.record(hal::saturating_sub(now_rt(), out.plan_x0_stamp_ns));
+  // Before the reply: a `track` the operator thread sends next sees this tick's slots.
+  slots_in_use_.store(out.status.slots_in_use, std::memory_order_release);
+  if (out.replied && s_.link != nullptr) {
+    // After the HAL write: a kill's latency ends here if every rotor command is zero.
+    const hal::ActuatorCommand& sent = step_.last_sent();
+    bool zero = !sent.armed;
+    for (int k = 0; k < sent.n_rotors; ++k) zero = zero && sent.rotor_speed_rad_s[static_cast<std::size_t>(k)] == 0.0;
+    s_.link->answer(out.reply, clock_.now_ns(), zero);
+  }
 
   if (out.took_off) {
     takeoff_ns_ = out.status.takeoff_ns;
@@ -186,8 +202,20 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
     if (s_.faulty_output) s_.faulty_output->set_takeoff(takeoff_ns_);
   }
   flying_ = out.status.flying;
-  est_.write(step_.estimate());
+  const flight::StateEstimate est = step_.estimate();
+  est_.write(est);
   alloc_status_.write(out.status);
+  if (alloc_ticks_++ % kOpsViewTicks == 0) {
+    OpsView& v = ops_view_.back();
+    v.now_ns = now;
+    v.has_state = est.has_state;
+    v.stamp_ns = est.m.stamp_ns;
+    v.p_W_m = est.m.x.p_W_m;
+    v.q_WB = est.m.x.q_WB;
+    v.p_ref_W_m = est.ref.evaluate(est.flying ? hal::flight_time_s(now, est.takeoff_ns) : 0.0).p_W_m;
+    v.ref_slot = est.ref.slot();
+    ops_view_.publish();
+  }
 
   if (log_ && out.log_valid) {  // lock-free ring: push() never allocates or waits (full: counted)
     if (s_.sim) {

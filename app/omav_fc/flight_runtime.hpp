@@ -16,9 +16,20 @@
 //
 // Lifecycle (as ros2_control): the constructor and start() configure (everything is
 // allocated, threads created, RT attributes applied, stacks pre-faulted, loops warmed up
-// disarmed); arm() arms the heap/lock monitor and then the vehicle; after that nothing in
-// the real-time threads allocates, throws, locks or formats. stop() disarms (zero rotor
-// commands for a while) and joins. status() is for the caller's non-RT telemetry thread.
+// disarmed); arm() (--arm auto) arms the heap/lock monitor and then the vehicle; in command
+// mode arm_monitor() arms the monitor and the operator's `arm` (through the OperatorLink)
+// the vehicle. After that nothing in the real-time threads allocates, throws, locks or
+// formats. stop() disarms (zero rotor commands for a while) and joins. status() and
+// ops_view() are for the caller's non-RT telemetry thread (their one reader).
+//
+// Operator commands (FlightSetup::link, app/omav_fc/operator_link.hpp): stage 2 of the
+// allocation thread takes at most one per period and hands it to FlightStep::allocate
+// (AllocationInput::op), whose reply goes back through the link after the tick's HAL write.
+// A `kill` therefore reaches the HAL as all-zero rotor commands in the first stage 2 after it
+// was queued: at most one allocation period later plus the stage's compute time (measured:
+// OperatorLink::kill_to_zero()). Stage 1 does not take commands: a second allocate() in the
+// same period would count a pre-arm window tick twice and step the tilt-rate limiter twice,
+// and would gain only the 0.8 ms between the stages.
 #include <atomic>
 #include <cstdint>
 #include <thread>
@@ -26,6 +37,7 @@
 #include "app/faults/faulty_output.hpp"
 #include "app/faults/sample_faults.hpp"
 #include "app/flight/flight_step.hpp"
+#include "app/omav_fc/operator_link.hpp"
 #include "app/omav_fc/sim_bridge.hpp"
 #include "app/runtime/loop_health.hpp"
 #include "app/runtime/periodic_loop.hpp"
@@ -49,6 +61,19 @@ struct FlightSetup {
   faults::FaultyOutput* faulty_output{nullptr};  // may be null (told the take-off time)
   telemetry::LogRing* log{nullptr};           // fixed size, drained by the caller's writer
   const runtime::RtClock* clock{nullptr};     // null: CLOCK_MONOTONIC
+  OperatorLink* link{nullptr};                // operator commands (command mode); may be null
+};
+
+/// What the operator's `status` shows besides AllocationStatus (allocation thread → the
+/// telemetry thread, a triple buffer; written every kOpsViewTicks allocation ticks).
+struct OpsView {
+  std::int64_t now_ns{0};                     // runtime time of the tick
+  bool has_state{false};                      // a sample accepted for the controllers
+  std::int64_t stamp_ns{0};                   // ... its stamp (runtime time)
+  Vec3 p_W_m{Vec3::Zero()};
+  Quat q_WB{Quat::Identity()};
+  Vec3 p_ref_W_m{Vec3::Zero()};               // the mode reference at the tick's flight time
+  std::int32_t ref_slot{-1};                  // trajectory slot it flies (-1: none)
 };
 
 /// Per-thread record for the report.
@@ -68,6 +93,8 @@ class FlightRuntime {
   /// Arm the heap/lock monitor, then arm and start tracking (waits until tracking).
   /// Returns false if the vehicle refused to arm within timeout_s.
   bool arm(double timeout_s);
+  /// Command mode: arm the heap/lock monitor only (the operator arms the vehicle).
+  void arm_monitor() noexcept { runtime::rt_monitor::arm(); }
   /// Operator command (non-RT side), consumed by the next allocation tick.
   void command(flight::Command c) noexcept { cmd_.store(static_cast<std::uint8_t>(c), std::memory_order_release); }
   /// Disarm (zero rotor commands for hold_zero_s), stop the loops, join the threads.
@@ -75,6 +102,10 @@ class FlightRuntime {
 
   /// The newest status of both halves. Telemetry (main) thread only: it is the one reader.
   const flight::FlightStatus& status() noexcept;
+  /// The newest OpsView. Telemetry (main) thread only.
+  const OpsView& ops_view() noexcept;
+  /// Trajectory slots the flight step may still read (newest tick; any thread).
+  std::uint32_t slots_in_use() const noexcept { return slots_in_use_.load(std::memory_order_acquire); }
   /// Runtime time now (s since the loops' common start).
   double now_s() const noexcept;
   /// Where the runtime's t = 0 lies on the clock (valid after start()).
@@ -105,7 +136,9 @@ class FlightRuntime {
   runtime::TripleBuffer<flight::TrajectoryMsg> traj_;
   runtime::TripleBuffer<flight::AllocationStatus> alloc_status_;
   runtime::TripleBuffer<flight::ControlStatus> control_status_;
+  runtime::TripleBuffer<OpsView> ops_view_;
   flight::FlightStatus status_;  // telemetry thread's copy
+  OpsView ops_view_copy_;        // telemetry thread's copy
   hal::TimeBase time_;
 
   // NMPC thread state.
@@ -115,6 +148,9 @@ class FlightRuntime {
   bool flying_{false};
   std::int64_t takeoff_ns_{0};
   flight::PlantTruth truth_;
+  flight::OperatorCommand op_;
+  std::uint64_t alloc_ticks_{0};
+  std::atomic<std::uint32_t> slots_in_use_{0};
 
   std::atomic<std::uint8_t> cmd_{0};
   std::atomic<bool> stop_{false};

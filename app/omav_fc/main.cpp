@@ -1,19 +1,30 @@
 // omav_fc — the onboard flight controller binary.
-//   omav_fc --hal sim|can [--config FILE] [--scenario NAME | --trajectory FILE] [--controller NAME] [--duration S]
-//           [--out DIR] [--disturbance default|off] [--fault KIND@T ...] [--no-rt]
-//           [--iface IF] [--state-port N]
-// --trajectory FILE flies a trajectory file (docs/trajectory-format.md) instead of the scenario:
-// it is read and validated (format and dynamic feasibility) in configure(), before arming; a
-// bad file is an error naming file, line and reason, exit 2.
-// configure (parse, allocate, validate) → activate (threads up, disarmed) → run (arm, track,
-// telemetry) → report (disarm, write outputs). The flight itself is app/flight/flight_step.hpp,
-// the same step omav_sim runs; this binary adds threads, clocks and I/O.
+//   omav_fc --hal sim|can [--config FILE] [--arm auto|operator] [--scenario NAME | --trajectory FILE]
+//           [--controller NAME] [--duration S] [--out DIR] [--disturbance default|off]
+//           [--fault KIND@T ...] [--no-rt] [--iface IF] [--state-port N]
+// Command mode (the default, `--arm operator`; issue 12, docs/operator-protocol.md): the
+// operator server (config `operator:`) is started in configure(), before the vehicle can arm;
+// omav_fc waits for `arm`, then flies what omav_ctl commands (takeoff, hold, goto, track FILE,
+// land, kill) until SIGINT/SIGTERM; --duration S is then an optional maximum run time. With
+// --hal sim the simulated vehicle starts on the ground at rest (sim.ground).
+// `--arm auto` (benches, tests): today's behaviour: arm as soon as possible, fly the scenario
+// (or --trajectory FILE: read and validated, format and dynamic feasibility, in configure();
+// a bad file is an error naming file, line and reason, exit 2) for --duration, starting in the
+// air on its first point; no operator socket.
+// configure (parse, allocate, validate, operator server) → activate (threads up, disarmed) →
+// run (arm / wait for the operator; telemetry) → report (disarm, write outputs). The flight
+// itself is app/flight/flight_step.hpp, the same step omav_sim runs; this binary adds threads,
+// clocks and I/O.
 // Writes DIR/log.csv and DIR/metrics.json (same columns as omav_sim), DIR/health.csv (one row
 // per status period) and DIR/runtime.json (per-thread timing, heap/lock monitor, failsafe).
 // Memory is fixed for any --duration: log.csv and health.csv are streamed during the flight
 // (log.csv by a non-real-time writer thread draining a 2 s ring, app/telemetry/log_writer.hpp),
 // metrics.json is computed after the flight from a scratch file of the error series.
 // SIGINT/SIGTERM: orderly disarm (zero rotor commands), outputs written, exit 0.
+// Operator commands reach the allocation thread through app/omav_fc/operator_link.hpp (two
+// lock-free rings); `track FILE` is loaded and validated here, in the operator thread, into a
+// free pre-allocated trajectory slot (app/omav_fc/trajectory_slot_table.hpp); `status` reads a
+// snapshot the telemetry (main) thread publishes under a mutex (both threads non-real-time).
 #include <CLI/CLI.hpp>
 
 #include <sched.h>
@@ -32,6 +43,9 @@
 #include <thread>
 #include <vector>
 
+#include "app/config/flight_config.hpp"
+#include "app/config/nmpc_config.hpp"
+#include "app/config/operator_config.hpp"
 #include "app/config/pd_config.hpp"
 #include "app/config/runtime_config.hpp"
 #include "app/config/scenario_config.hpp"
@@ -44,7 +58,11 @@
 #include "app/faults/sample_faults.hpp"
 #include "app/omav_fc/can_bridge.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
+#include "app/omav_fc/operator_link.hpp"
 #include "app/omav_fc/report.hpp"
+#include "app/omav_fc/trajectory_slot_table.hpp"
+#include "app/ops/operator_server.hpp"
+#include "app/ops/status_text.hpp"
 #include "app/runtime/heap_hook.hpp"
 #include "app/runtime/signals.hpp"
 #include "app/telemetry/log_writer.hpp"
@@ -52,6 +70,7 @@
 #include "app/trajectory/trajectory_file.hpp"
 #include "app/trajectory/trajectory_scenario.hpp"
 #include "core/control/pd_controller.hpp"
+#include "core/nmpc/reference_bounds.hpp"
 #include "core/reference/state_on_reference.hpp"
 
 using namespace omav;
@@ -71,6 +90,22 @@ struct Options {
   int state_port{47800};
   faults::FaultPlan faults;
   bool no_rt{false};
+  bool arm_auto{false};    // --arm auto: arm at once, fly the scenario (else: command mode)
+};
+
+// The operator's `status`: published by the telemetry (main) thread, read by the operator
+// server's thread; both non-real-time, so a mutex.
+struct StatusBoard {
+  std::mutex mu;
+  ops::StatusSnapshot snap;
+  std::int32_t track_slot{-1};  // the slot flown in mode track (the operator thread names it)
+};
+
+// One flight-mode change as the telemetry thread saw it (runtime.json).
+struct ModeChange {
+  double t_s;
+  flight::Mode from, to;
+  flight::ModeCause cause;
 };
 
 // Everything the flight needs, built by configure() at start-up (nothing is allocated after).
@@ -93,7 +128,15 @@ struct Flight {
   std::unique_ptr<telemetry::LogWriter> writer;   // non-RT: streams log.csv, gathers the metrics
   std::unique_ptr<fc::FlightRuntime> rt;
   runtime::ProcessRtReport process;
+  // Command mode only.
+  config::OperatorConfig ops_cfg;
+  std::unique_ptr<fc::OperatorLink> link;           // operator thread ↔ allocation thread
+  std::unique_ptr<fc::TrajectorySlotTable> slots;   // `track FILE` trajectories
+  std::int32_t last_track_slot{-1};                 // operator thread: the slot last commanded
+  std::unique_ptr<ops::OperatorServer> server;
+  StatusBoard board;
   bool sim() const { return world != nullptr; }
+  bool command_mode() const { return link != nullptr; }
 };
 
 // health.csv, streamed by the telemetry (main) thread: one row per status period, flushed
@@ -129,9 +172,12 @@ struct HealthCsv {
 };
 
 struct RunResult {
-  bool armed{false};
-  double t_arm{0.0};
+  bool armed{false};       // --arm auto: armed and tracking; command mode: armed at least once
+  double t_arm{0.0};       // --arm auto: when armed; command mode: when commands were taken
+  std::vector<ModeChange> modes;  // flight-mode changes seen (at most kMaxModeChanges)
+  std::uint64_t modes_not_kept{0};
 };
+constexpr std::size_t kMaxModeChanges = 1024;
 
 // --self-test-monitors: proves the heap and lock hooks see a monitored thread's allocations
 // and lock acquisitions (so a zero in a flight run means something).
@@ -158,6 +204,68 @@ int self_test_monitors() {
   return 0;
 }
 
+// ---- operator handlers (the operator server's thread: SCHED_OTHER, may allocate) -----------
+// A command: `track FILE` is loaded and validated here into a free slot; then the command goes
+// through the link to the allocation thread, whose reply comes back (or `unavailable`).
+flight::CommandReply command_handler(Flight& f, const flight::OperatorCommand& c) {
+  flight::OperatorCommand cmd = c;
+  if (cmd.verb == flight::OperatorVerb::kTrack) {
+    const fc::TrajectorySlotTable::Loaded ld = f.slots->load(cmd.track_file, f.rt->slots_in_use(), f.last_track_slot);
+    if (ld.slot < 0) {
+      std::fprintf(stderr, "[omav_fc] track %s refused: %s\n", cmd.track_file, ld.error.c_str());
+      flight::CommandReply r;
+      r.refusal = flight::CommandRefusal::kBadArgument;
+      std::snprintf(r.detail, sizeof r.detail, "%s", ld.error.c_str());  // the file's own text (cut to fit)
+      return r;
+    }
+    cmd.track_slot = ld.slot;
+    f.last_track_slot = ld.slot;
+  }
+  return f.link->submit(cmd);
+}
+
+std::string status_handler(Flight& f) {
+  ops::StatusSnapshot s;
+  std::int32_t slot = -1;
+  {
+    std::lock_guard<std::mutex> g(f.board.mu);
+    s = f.board.snap;
+    slot = f.board.track_slot;
+  }
+  if (slot >= 0) std::snprintf(s.track_file, sizeof s.track_file, "%s", f.slots->file(slot).c_str());
+  return ops::status_text(s);
+}
+
+template <std::size_t N>
+void copy_name(char (&dst)[N], const char* src) {
+  std::snprintf(dst, N, "%s", src);
+}
+
+// The telemetry thread's snapshot of the flight for `status`.
+void publish_status(Flight& f, const flight::FlightStatus& st, double t_s) {
+  const flight::AllocationStatus& a = st.alloc;
+  const fc::OpsView& v = f.rt->ops_view();
+  ops::StatusSnapshot s;
+  s.t_s = t_s;
+  copy_name(s.mode, flight::to_string(a.flight_mode));
+  s.armed = a.mode != flight::FlightMode::kDisarmed;
+  s.state_valid = v.has_state && (a.prearm_failures & flight::kPrearmNoState) == 0;
+  if (v.has_state) {
+    s.state_age_s = hal::ns_to_s(hal::saturating_sub(v.now_ns, v.stamp_ns));
+    s.p_W_m = v.p_W_m;
+    s.q_WB = v.q_WB;
+  }
+  s.p_ref_W_m = v.p_ref_W_m;
+  copy_name(s.controller, flight::to_string(a.source));
+  copy_name(s.failsafe, a.mode == flight::FlightMode::kFailsafe ? flight::to_string(a.reason) : "none");
+  s.prearm_failures = a.prearm_failures;
+  s.commands_accepted = a.commands_accepted;
+  s.commands_refused = a.commands_refused;
+  std::lock_guard<std::mutex> g(f.board.mu);
+  f.board.snap = s;
+  f.board.track_slot = a.flight_mode == flight::Mode::kTrack ? v.ref_slot : -1;
+}
+
 // ---- configure: parse, allocate, validate ---------------------------------------------------
 // Returns 0, or the exit code of a refusal (its message printed).
 int configure(const Options& o, Flight& f) {
@@ -171,13 +279,18 @@ int configure(const Options& o, Flight& f) {
       t->cpu = -1;
     }
   }
-  f.scenario = o.trajectory.empty() ? config::parse_scenario(root, o.scenario)
-                                     : trajectory::load_trajectory_scenario(root, o.trajectory);
+  if (o.arm_auto) {
+    f.scenario = o.trajectory.empty() ? config::parse_scenario(root, o.scenario)
+                                       : trajectory::load_trajectory_scenario(root, o.trajectory);
+  } else {
+    f.scenario.name = "operator";  // what is flown comes from the operator's commands
+    f.scenario.duration_s = 0.0;
+  }
   if (!o.trajectory.empty()) {
     const std::string note = trajectory::moving_end_note(f.scenario);
     if (!note.empty()) std::cerr << "omav_fc: note: " << note << "\n";
   }
-  f.duration_s = o.duration_s ? *o.duration_s : f.scenario.duration_s;
+  f.duration_s = o.duration_s ? *o.duration_s : o.arm_auto ? f.scenario.duration_s : 0.0;  // 0: until a signal
   f.controller_name = o.controller.empty() ? flight::default_controller_name() : o.controller;
   f.stack = flight::make_controller(f.controller_name, flight::ControllerContext{root, f.vehicle});
   f.controller = std::make_unique<faults::FailingController>(*f.stack.controller, o.faults.nmpc_fail_at_s);
@@ -191,12 +304,26 @@ int configure(const Options& o, Flight& f) {
   setup.step.allocation_period_s = 1.0 / f.rtp.allocation_rate_hz;
   setup.step.failsafe = f.rtp.failsafe;
   setup.step.model = f.vehicle.body;
+  const nmpc::NmpcParams nmpc_bounds = config::parse_nmpc(root, f.vehicle.limits);
+  setup.step.modes = config::parse_flight(root, nmpc::reference_bounds(nmpc_bounds));
+  if (!o.arm_auto) {
+    f.ops_cfg = config::parse_operator(root);
+    f.link = std::make_unique<fc::OperatorLink>(runtime::monotonic_clock());
+    f.slots = std::make_unique<fc::TrajectorySlotTable>(f.ops_cfg.trajectory_slots, f.vehicle.body, nmpc_bounds);
+    setup.link = f.link.get();
+    setup.parts.slots = &f.slots->slots();
+  }
   hal::ActuatorOutput* hal_out = nullptr;
   if (o.hal == "sim") {
-    const sim::PlantParams pp = config::parse_sim(root, f.vehicle, o.disturbance == "default");
+    sim::PlantParams pp = config::parse_sim(root, f.vehicle, o.disturbance == "default");
+    pp.ground.enabled = !o.arm_auto;  // command mode: waiting for `arm` on the ground
     f.plant = std::make_unique<sim::Plant>(pp);
-    f.plant->reset(state_on_reference(f.scenario.reference->evaluate(0.0)));
+    if (o.arm_auto)
+      f.plant->reset(state_on_reference(f.scenario.reference->evaluate(0.0)));  // in the air, on the scenario
+    else
+      f.plant->reset_disarmed(sim::ground_start_state(pp.ground));  // landed, rotors stopped
     f.world = std::make_unique<fc::SimWorld>(*f.plant, pp.state_rate_hz, o.faults);
+    if (!o.arm_auto) f.world->run_from_start();  // the ground holds it: not frozen
     setup.step.takeoff_grid_ns = f.world->state_period_ns();
     setup.sim = f.world.get();
     setup.state_input = &f.world->state_input();
@@ -230,6 +357,19 @@ int configure(const Options& o, Flight& f) {
   setup.log = f.log.get();
   f.rt = std::make_unique<fc::FlightRuntime>(setup);
   if (!f.sim()) f.can.bind(f.rt->time_base());
+  if (f.command_mode()) {
+    // Before the vehicle can arm: commands reach the flight step only once run() has armed
+    // the heap/lock monitor (until then the link answers `unavailable`).
+    f.server = std::make_unique<ops::OperatorServer>();
+    f.server->set_command_handler([&f](const flight::OperatorCommand& c) { return command_handler(f, c); });
+    f.server->set_status_handler([&f] { return status_handler(f); });
+    f.server->set_log([](const std::string& line) { std::fprintf(stderr, "[omav_fc] %s\n", line.c_str()); });
+    std::string err;
+    if (!f.server->start(f.ops_cfg.server, &err)) {
+      std::cerr << "omav_fc: operator socket: " << err << "\n";
+      return 2;
+    }
+  }
   return 0;
 }
 
@@ -259,33 +399,61 @@ void activate(const Options& o, Flight& f, HealthCsv& health) {
                 static_cast<double>(ti->health.period_ns) * 1e-3, r.fifo_active ? "SCHED_FIFO" : "SCHED_OTHER",
                 r.priority, r.cpu, r.stack_prefaulted_bytes / 1024);
   }
-  std::printf("[omav_fc] hal %s, scenario %s, controller %s, %.1f s, memory %s\n", o.hal.c_str(),
-              f.scenario.name.c_str(), f.controller_name.c_str(), f.duration_s,
-              f.process.memory_locked ? "locked" : "NOT locked");
+  if (f.command_mode())
+    std::printf("[omav_fc] hal %s, command mode (socket %s), controller %s, %s, memory %s\n", o.hal.c_str(),
+                f.ops_cfg.server.socket_path.c_str(), f.controller_name.c_str(),
+                f.duration_s > 0.0 ? ("at most " + std::to_string(f.duration_s) + " s").c_str() : "until SIGINT/SIGTERM",
+                f.process.memory_locked ? "locked" : "NOT locked");
+  else
+    std::printf("[omav_fc] hal %s, scenario %s, controller %s, %.1f s, memory %s\n", o.hal.c_str(),
+                f.scenario.name.c_str(), f.controller_name.c_str(), f.duration_s,
+                f.process.memory_locked ? "locked" : "NOT locked");
   std::fflush(stdout);
 }
 
 // ---- run: arm, then this thread is the non-real-time telemetry thread -----------------------
 RunResult run(Flight& f, HealthCsv& health) {
   RunResult r;
+  r.modes.reserve(kMaxModeChanges);
   fc::FlightRuntime& rt = *f.rt;
-  r.armed = rt.arm(2.0);
-  if (!r.armed) std::cerr << "omav_fc: arming refused (no valid state?)\n";
-  r.t_arm = rt.now_s();
-  std::printf("[omav_fc] armed and tracking at t=%.3f s\n", r.t_arm);
+  const bool cmd_mode = f.command_mode();
+  if (cmd_mode) {
+    rt.arm_monitor();              // from here on the RT threads must not allocate or lock
+    f.link->set_accepting(true);   // ... and operator commands reach the flight step
+    r.t_arm = rt.now_s();
+    std::printf("[omav_fc] waiting for operator commands on %s at t=%.3f s\n", f.ops_cfg.server.socket_path.c_str(),
+                r.t_arm);
+  } else {
+    r.armed = rt.arm(2.0);
+    if (!r.armed) std::cerr << "omav_fc: arming refused (no valid state?)\n";
+    r.t_arm = rt.now_s();
+    std::printf("[omav_fc] armed and tracking at t=%.3f s\n", r.t_arm);
+  }
   std::fflush(stdout);
 
   const double status_period = 1.0 / f.rtp.status_rate_hz;
   double next_status = r.t_arm + status_period;
   flight::FlightMode last_mode = rt.status().alloc.mode;
-  while (r.armed) {
+  flight::Mode last_flight_mode = rt.status().alloc.flight_mode;
+  while (r.armed || cmd_mode) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     const double t = rt.now_s();
     const flight::FlightStatus& st = rt.status();
+    if (cmd_mode) publish_status(f, st, t);
     if (st.alloc.mode != last_mode) {
       std::printf("[omav_fc] t=%.3f s mode %s -> %s (reason %s)\n", t, flight::to_string(last_mode),
                   flight::to_string(st.alloc.mode), flight::to_string(st.alloc.reason));
       last_mode = st.alloc.mode;
+      if (cmd_mode && last_mode != flight::FlightMode::kDisarmed) r.armed = true;
+    }
+    if (st.alloc.flight_mode != last_flight_mode) {
+      std::printf("[omav_fc] t=%.3f s flight mode %s -> %s (cause %s)\n", t, flight::to_string(last_flight_mode),
+                  flight::to_string(st.alloc.flight_mode), flight::to_string(st.alloc.mode_cause));
+      if (r.modes.size() < kMaxModeChanges)
+        r.modes.push_back({t, last_flight_mode, st.alloc.flight_mode, st.alloc.mode_cause});
+      else
+        ++r.modes_not_kept;
+      last_flight_mode = st.alloc.flight_mode;
     }
     if (t >= next_status) {
       std::printf("%s\n", fc::status_line(rt, st, t).c_str());
@@ -298,8 +466,11 @@ RunResult run(Flight& f, HealthCsv& health) {
       std::printf("[omav_fc] signal %d: orderly disarm, zero rotor commands\n", runtime::shutdown_signal());
       break;
     }
-    if (st.alloc.mode == flight::FlightMode::kDisarmed) break;  // failsafe disarm
-    if (t - r.t_arm >= f.duration_s) break;
+    if (!cmd_mode && st.alloc.mode == flight::FlightMode::kDisarmed) break;  // failsafe disarm
+    if ((!cmd_mode || f.duration_s > 0.0) && t - r.t_arm >= f.duration_s) {
+      if (cmd_mode) std::printf("[omav_fc] --duration %.1f s reached: orderly disarm\n", f.duration_s);
+      break;
+    }
   }
   return r;
 }
@@ -326,6 +497,10 @@ void write_text(const std::string& path, const std::string& text) {
 // ---- report: disarm, join, write every output (each write checked) -------------------------
 int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
   fc::FlightRuntime& rt = *f.rt;
+  if (f.command_mode()) {
+    f.link->set_accepting(false);  // commands still arriving: `unavailable`
+    f.server->stop();              // joins the operator thread; removes the socket file
+  }
   rt.stop(0.1);
   f.writer->stop();  // after the producer: every pushed row is drained
   const telemetry::LogWriterStats& ls = f.writer->stats();
@@ -341,6 +516,39 @@ int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
   summary["shutdown_signal"] = runtime::shutdown_signal();
   summary["memory_locked"] = f.process.memory_locked;
   summary["hal"] = o.hal;
+  summary["arm"] = o.arm_auto ? "auto" : "operator";
+  {
+    nlohmann::json changes = nlohmann::json::array();
+    for (const ModeChange& m : r.modes)
+      changes.push_back({{"t_s", m.t_s}, {"from", flight::to_string(m.from)}, {"to", flight::to_string(m.to)},
+                         {"cause", flight::to_string(m.cause)}});
+    summary["flight_modes"]["changes_seen"] = changes;  // as the telemetry thread saw them (100 Hz)
+    summary["flight_modes"]["changes_not_kept"] = r.modes_not_kept;
+  }
+  if (f.command_mode()) {
+    const fc::OperatorLinkCounters& c = f.link->counters();
+    runtime::HistogramSnapshot h;
+    f.link->kill_to_zero().snapshot(h);
+    const auto& sc = f.server->server().counters();
+    summary["operator"] = {
+        {"socket_path", f.ops_cfg.server.socket_path},
+        {"trajectory_slots", f.slots->size()},
+        {"requests", sc.requests.load()},
+        {"submitted", c.submitted.load()},
+        {"replied", c.replied.load()},
+        {"withdrawn", c.withdrawn.load()},
+        {"ring_full", c.ring_full.load()},
+        {"not_running", c.not_running.load()},
+        {"stale", c.stale.load()},
+        {"reply_lost", c.reply_lost.load()},
+        // kill: command queued → HAL write of all-zero rotor commands (allocation stage 2).
+        {"kill_to_zero_us", {{"n", h.n}, {"max", h.max_us()}, {"p50", h.quantile_us(0.5)},
+                             {"last", f.link->last_kill_to_zero_ns() >= 0
+                                          ? static_cast<double>(f.link->last_kill_to_zero_ns()) * 1e-3 : -1.0}}},
+        {"kills_not_zero", f.link->kills_not_zero()},
+        {"allocation_period_us", 1e6 / f.rtp.allocation_rate_hz},
+    };
+  }
   if (!f.sim()) summary["can"] = f.can.summary(runtime::monotonic_ns());
   summary["log"] = {{"ring_rows", f.log->capacity()},
                     {"ring_high_water", f.log->high_water()},
@@ -414,14 +622,27 @@ int main(int argc, char** argv) {
   app.add_option("--trajectory", o.trajectory, "fly a trajectory file (docs/trajectory-format.md) instead of a scenario")
       ->excludes(scen);
   app.add_option("--controller", o.controller, "controller (default: the best available)");
-  auto* dur = app.add_option("--duration", duration, "flight time in s, finite and > 0 (default: the scenario's)");
+  auto* dur = app.add_option("--duration", duration,
+                             "--arm auto: flight time in s, finite and > 0 (default: the scenario's); command mode: "
+                             "optional maximum run time (default: until SIGINT/SIGTERM)");
   app.add_option("--out", o.out_dir, "output directory");
   app.add_option("--disturbance", o.disturbance, "default|off")->check(CLI::IsMember({"default", "off"}));
   app.add_option("--fault", fault_specs, faults::fault_help());
   app.add_flag("--no-rt", o.no_rt, "do not request SCHED_FIFO/affinity/mlockall");
   app.add_flag("--self-test-monitors", self_test, "check the heap/lock hooks and exit");
+  std::string arm_mode{"operator"};
+  app.add_option("--arm", arm_mode,
+                 "auto: arm at once and fly the scenario for --duration (benches, tests); operator (default): "
+                 "wait for omav_ctl's arm on the operator socket, run until SIGINT/SIGTERM")
+      ->check(CLI::IsMember({"auto", "operator"}));
   CLI11_PARSE(app, argc, argv);
   if (self_test) return self_test_monitors();
+  o.arm_auto = arm_mode == "auto";
+  if (!o.arm_auto && (*scen || !o.trajectory.empty())) {
+    std::cerr << "omav_fc: --scenario and --trajectory are flown only with --arm auto; in command mode the "
+                 "operator sends `track FILE` (docs/operator-protocol.md)\n";
+    return 2;
+  }
   if (*dur) {
     if (!std::isfinite(duration) || !(duration > 0.0) || duration > 1e6) {
       std::cerr << "omav_fc: --duration " << duration << ": expected a finite number of seconds in (0, 1e6]\n";

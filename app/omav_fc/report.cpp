@@ -88,6 +88,7 @@ std::string health_csv_header() {
       h += std::string(",") + n + "_" + f;
   h += ",samples_new,samples_withheld,ekf_accepted,ekf_rejected,ekf_late,ekf_resyncs";
   h += ",withheld_invalid,withheld_stale,withheld_future,withheld_gate,reason,nmpc_bad_streak,control_refused,nmpc_not_converged";
+  h += ",flight_mode,mode_cause,prearm_failures,commands_accepted,commands_refused";
   return h;
 }
 
@@ -122,6 +123,11 @@ std::string health_csv_row(const FlightRuntime& rt, const flight::FlightStatus& 
                 static_cast<unsigned long long>(st.alloc.withheld_gate), flight::to_string(st.alloc.reason),
                 st.alloc.nmpc_bad_streak, static_cast<unsigned long long>(st.control.refused_inputs),
                 static_cast<unsigned long long>(st.control.counters.not_converged));
+  row += buf;
+  std::snprintf(buf, sizeof buf, ",%s,%s,0x%x,%llu,%llu", flight::to_string(st.alloc.flight_mode),
+                flight::to_string(st.alloc.mode_cause), static_cast<unsigned>(st.alloc.prearm_failures),
+                static_cast<unsigned long long>(st.alloc.commands_accepted),
+                static_cast<unsigned long long>(st.alloc.commands_refused));
   row += buf;
   return row;
 }
@@ -184,6 +190,14 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, const flight::FlightStat
       {"output_errors", a.output_errors},
       {"last_tracking_t_s", a.last_nmpc_ns >= 0 ? hal::ns_to_s(a.last_nmpc_ns) : -1.0},
   };
+  // The flight modes (app/flight/mode_machine.hpp) at the end of the run.
+  j["flight_modes"] = {{"final_mode", flight::to_string(a.flight_mode)},
+                       {"final_cause", flight::to_string(a.mode_cause)},
+                       {"mode_changes", a.mode_changes},
+                       {"flights", a.flight},
+                       {"commands_accepted", a.commands_accepted},
+                       {"commands_refused", a.commands_refused},
+                       {"prearm_failures", a.prearm_failures}};
   // State samples through the allocation thread's observer gate (what reaches the NMPC).
   j["state_input"] = {{"samples_new", a.samples_new},
                       {"withheld", a.samples_withheld},

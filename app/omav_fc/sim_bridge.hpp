@@ -28,7 +28,15 @@ class SimWorld {
   /// Allocation thread, once: the vehicle took off at runtime time to_ns (the flight step
   /// floors it to this world's sample grid, FlightStepParams::takeoff_grid_ns, so samples
   /// fall at phase 0 of each sample period, where the thread phases expect them).
-  void release_at(std::int64_t to_ns) noexcept { takeoff_ns_.store(to_ns, std::memory_order_release); }
+  void release_at(std::int64_t to_ns) noexcept {
+    std::int64_t unset = -1;
+    takeoff_ns_.compare_exchange_strong(unset, to_ns, std::memory_order_acq_rel);
+  }
+  /// Command mode (omav_fc without --arm auto), before the threads start: the world runs from
+  /// runtime time 0 (plant time = runtime time), not frozen: the vehicle waits on the ground
+  /// (PlantParams::ground), is armed, takes off, lands and takes off again in one world. The
+  /// take-off instants the flight step reports (release_at) change nothing then.
+  void run_from_start() noexcept { takeoff_ns_.store(0, std::memory_order_release); }
   std::int64_t state_period_ns() const noexcept { return state_period_ns_; }
 
   /// HAL state input (read by exactly one thread: the allocation thread).

@@ -44,6 +44,8 @@ std::string OperatorServer::handle_line(std::string_view line, const drivers::op
         if (r.id == 0) r.id = c.id;
         if (r.verb == flight::OperatorVerb::kNone) r.verb = c.verb;
         reply = reply_text(r) + "\n";
+      } catch (const HandlerUnavailable& e) {
+        reply = refusal_text(wire::kUnavailable, e.what()) + "\n";
       } catch (const std::exception& e) {
         reply = refusal_text(wire::kUnavailable, std::string("the command handler failed: ") + e.what()) + "\n";
       }

@@ -19,6 +19,7 @@
 // track_slot -1: loading the trajectory and choosing the slot is the handler's job.
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -26,6 +27,15 @@
 #include "drivers/ops/unix_command_server.hpp"
 
 namespace omav::ops {
+
+/// Thrown by a command handler whose command did not reach the flight step (e.g. the flight
+/// threads are not running, or did not take it in time): the reply is
+/// "refused: unavailable: WHAT". Any other exception is "refused: unavailable: the command
+/// handler failed: WHAT".
+class HandlerUnavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 class OperatorServer {
  public:

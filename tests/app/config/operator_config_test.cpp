@@ -17,6 +17,7 @@ operator:
   max_clients: 4
   max_line_bytes: 512
   client_timeout_s: 5.0
+  trajectory_slots: 3
 )";
 
 using test::replace;
@@ -37,6 +38,16 @@ TEST(OperatorConfig, ParsesEveryField) {
   EXPECT_EQ(p.max_clients, 7);
   EXPECT_EQ(p.max_line_bytes, 512u);
   EXPECT_DOUBLE_EQ(p.client_timeout_s, 5.0);
+  EXPECT_EQ(parse_operator(YamlNode::load_string(replace(kGood, "trajectory_slots: 3", "trajectory_slots: 5"),
+                                                 "test.yaml"))
+                .trajectory_slots,
+            5);
+}
+
+TEST(OperatorConfig, TrajectorySlotsAreBetweenTwoAndSixteen) {
+  // Two: one flown while the next is loaded; sixteen: flight::TrajectorySlots::kMaxSlots.
+  expect_error(replace(kGood, "trajectory_slots: 3", "trajectory_slots: 1"), "operator.trajectory_slots", "[2, 16]");
+  expect_error(replace(kGood, "trajectory_slots: 3", "trajectory_slots: 17"), "operator.trajectory_slots", "[2, 16]");
 }
 
 TEST(OperatorConfig, ModeIsOctalWrittenEitherWay) {

@@ -207,6 +207,23 @@ TEST(OperatorServer, AThrowingHandlerIsRefusedAndTheServerGoesOn) {
   EXPECT_EQ(log[1], who + ": hold -> accepted hold id=2");
 }
 
+TEST(OperatorServer, AHandlerThatCouldNotReachTheFlightStepAnswersUnavailableInItsOwnWords) {
+  // omav_fc's handler throws HandlerUnavailable when its command did not reach the flight step
+  // (threads not running, not taken in time): the reason is `unavailable`, the text its own.
+  TempDir d;
+  ops::OperatorServer server;
+  server.set_command_handler([&](const OperatorCommand&) -> CommandReply {
+    throw ops::HandlerUnavailable("the flight step did not take the command within 100 ms; withdrawn");
+  });
+  dops::UnixCommandServerParams p;
+  p.socket_path = d.file("fc.sock");
+  std::string err;
+  ASSERT_TRUE(server.start(p, &err)) << err;
+  EXPECT_EQ(dops::request(p.socket_path, "land", 2.0).reply,
+            "refused: unavailable: the flight step did not take the command within 100 ms; withdrawn\n");
+  server.stop();
+}
+
 TEST(OperatorServer, LogShowsControlBytesAsQuestionMarks) {
   ops::OperatorServer server;
   std::string logged;
@@ -339,7 +356,7 @@ TEST(OmavCtl, SocketPathComesFromConfigWhenGiven) {
   const std::string cfg = d.file("ops.yaml");
   std::ofstream(cfg) << "operator:\n  socket_path: " << s.socket
                      << "\n  socket_mode: 0660\n  socket_group: \"\"\n  max_clients: 4\n  max_line_bytes: 512\n"
-                        "  client_timeout_s: 5.0\n";
+                        "  client_timeout_s: 5.0\n  trajectory_slots: 3\n";
   CtlRun r = omav_ctl("--config " + cfg + " hold");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(r.out, "accepted hold id=1\n");
