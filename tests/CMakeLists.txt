@@ -28,6 +28,7 @@ set(OMAV_TEST_LIBS_app omav_app_libs)
 # omav_fc end-to-end cases fly real-time SCHED_FIFO threads pinned to CPU0/CPU1: two at once
 # disturb each other's timing, and the cpu-freeze fault holds CPU0 for 100 ms.
 set(OMAV_TEST_RESOURCE_LOCK_app_runtime_omav_fc_omav_fc_test rt_cpus)
+set(OMAV_TEST_RESOURCE_LOCK_app_runtime_omav_fc_omav_fc_operator_test rt_cpus)
 
 # omav_add_gtest(<source> <libs...>): one executable per test file.
 function(omav_add_gtest src)
