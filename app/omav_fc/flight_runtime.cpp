@@ -193,7 +193,7 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
     const hal::ActuatorCommand& sent = step_.last_sent();
     bool zero = !sent.armed;
     for (int k = 0; k < sent.n_rotors; ++k) zero = zero && sent.rotor_speed_rad_s[static_cast<std::size_t>(k)] == 0.0;
-    s_.link->answer(out.reply, clock_.now_ns(), zero);
+    s_.link->answer(out.reply, t.release_ns, clock_.now_ns(), zero);
   }
 
   if (out.took_off) {

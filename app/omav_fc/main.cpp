@@ -544,7 +544,11 @@ int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
         // kill: command queued → HAL write of all-zero rotor commands (allocation stage 2).
         {"kill_to_zero_us", {{"n", h.n}, {"max", h.max_us()}, {"p50", h.quantile_us(0.5)},
                              {"last", f.link->last_kill_to_zero_ns() >= 0
-                                          ? static_cast<double>(f.link->last_kill_to_zero_ns()) * 1e-3 : -1.0}}},
+                                          ? static_cast<double>(f.link->last_kill_to_zero_ns()) * 1e-3 : -1.0},
+                             // ... of which: queued until the release of the stage-2 tick that took it
+                             // (≤ one period), and that tick's own delay (wake-up + compute)
+                             {"last_queued", static_cast<double>(f.link->last_kill_queued_ns()) * 1e-3},
+                             {"last_stage", static_cast<double>(f.link->last_kill_stage_ns()) * 1e-3}}},
         {"kills_not_zero", f.link->kills_not_zero()},
         {"allocation_period_us", 1e6 / f.rtp.allocation_rate_hz},
     };

@@ -74,11 +74,14 @@ bool OperatorLink::take(flight::OperatorCommand& out) noexcept {
   return false;
 }
 
-void OperatorLink::answer(const flight::CommandReply& r, std::int64_t written_ns, bool zero_written) noexcept {
+void OperatorLink::answer(const flight::CommandReply& r, std::int64_t release_ns, std::int64_t written_ns,
+                          bool zero_written) noexcept {
   if (r.verb == flight::OperatorVerb::kKill && r.accepted()) {
     if (zero_written) {
       const std::int64_t d = written_ns - taken_enqueued_ns_;
       kill_to_zero_.record(d);
+      last_kill_queued_ns_.store(release_ns - taken_enqueued_ns_, std::memory_order_relaxed);
+      last_kill_stage_ns_.store(written_ns - release_ns, std::memory_order_relaxed);
       last_kill_ns_.store(d, std::memory_order_relaxed);
     } else {
       kills_not_zero_.fetch_add(1, std::memory_order_relaxed);

@@ -80,16 +80,24 @@ class OperatorLink {
   // ---- allocation thread -------------------------------------------------------------------
   /// The next request this thread now owns (stale, withdrawn ones are dropped). Wait-free.
   bool take(flight::OperatorCommand& out) noexcept;
-  /// The reply to the request take() returned last; written_ns: the link clock after the
-  /// tick's HAL write. Records the enqueue → HAL-write latency of an accepted kill whose
-  /// command reached the HAL with every rotor at zero (zero_written). Wait-free.
-  void answer(const flight::CommandReply& r, std::int64_t written_ns, bool zero_written) noexcept;
+  /// The reply to the request take() returned last; release_ns: the scheduled release of the
+  /// tick that took it, written_ns: the link clock after that tick's HAL write. Records the
+  /// enqueue → HAL-write latency of an accepted kill whose command reached the HAL with every
+  /// rotor at zero (zero_written), split into queueing (enqueue → release: at most one
+  /// allocation period unless the loop skipped releases) and the stage's own delay (release →
+  /// write: wake-up latency + compute). Wait-free.
+  void answer(const flight::CommandReply& r, std::int64_t release_ns, std::int64_t written_ns,
+              bool zero_written) noexcept;
 
   // ---- any thread --------------------------------------------------------------------------
   const OperatorLinkCounters& counters() const noexcept { return c_; }
   /// kill: enqueue → HAL write of the all-zero command (allocation thread writes).
   const runtime::LatencyHistogram& kill_to_zero() const noexcept { return kill_to_zero_; }
   std::int64_t last_kill_to_zero_ns() const noexcept { return last_kill_ns_.load(std::memory_order_relaxed); }
+  /// ... of which enqueue → release of the tick that took it (negative: the tick was released
+  /// before the enqueue and woke after it) and release → HAL write.
+  std::int64_t last_kill_queued_ns() const noexcept { return last_kill_queued_ns_.load(std::memory_order_relaxed); }
+  std::int64_t last_kill_stage_ns() const noexcept { return last_kill_stage_ns_.load(std::memory_order_relaxed); }
   /// Accepted kills whose tick did not write all-zero rotor commands (must stay 0).
   std::uint64_t kills_not_zero() const noexcept { return kills_not_zero_.load(std::memory_order_relaxed); }
   const runtime::RtClock& clock() const noexcept { return clock_; }
@@ -104,6 +112,8 @@ class OperatorLink {
   OperatorLinkCounters c_;
   runtime::LatencyHistogram kill_to_zero_;
   std::atomic<std::int64_t> last_kill_ns_{-1};
+  std::atomic<std::int64_t> last_kill_queued_ns_{0};
+  std::atomic<std::int64_t> last_kill_stage_ns_{0};
   std::atomic<std::uint64_t> kills_not_zero_{0};
 };
 

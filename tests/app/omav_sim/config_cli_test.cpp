@@ -88,7 +88,7 @@ TEST(ConfigCli, OmavSimRefusesADuplicateKey) {
 TEST(ConfigCli, OmavFcRefusesAnUnknownSectionAndAnOversizedFileQuickly) {
   const std::string cfg = write_config("bogus.yaml", shipped_text() + "\nbogus:\n  x: 1\n");
   std::string o;
-  EXPECT_EQ(run(kFc + " --hal sim --no-rt --config " + cfg + " --duration 1 --out " + out_dir(), o), 2) << o;
+  EXPECT_EQ(run(kFc + " --arm auto --hal sim --no-rt --config " + cfg + " --duration 1 --out " + out_dir(), o), 2) << o;
   EXPECT_NE(o.find(cfg + ": bogus: unknown section at line "), std::string::npos) << o;
 
   const std::string big = write_config("big.yaml", shipped_text() + "# " + std::string(50u << 20, 'x') + "\n");

@@ -95,14 +95,14 @@ TEST(TrajectoryAcceptance, OmavFcFliesAFileInsteadOfTheScenario) {
   const std::string csv = kDir + "/fig8_fc.csv";
   std::string out;
   ASSERT_EQ(run(kSim + " --config " + kConfig + " --scenario figure8 --duration 2 --export-trajectory " + csv, out), 0) << out;
-  ASSERT_EQ(run(kFc + " --hal sim --no-rt --config " + kConfig + " --trajectory " + csv + " --out " + kDir + "/fc", out), 0)
+  ASSERT_EQ(run(kFc + " --arm auto --hal sim --no-rt --config " + kConfig + " --trajectory " + csv + " --out " + kDir + "/fc", out), 0)
       << out;
   EXPECT_NE(out.find("armed and tracking"), std::string::npos) << out;
   const nlohmann::json m = metrics(kDir + "/fc");
   EXPECT_EQ(m["scenario"], "trajectory:" + csv);
   EXPECT_NEAR(m["duration_s"].get<double>(), 2.0, 0.1) << "the file's duration";
   std::string both;
-  EXPECT_NE(run(kFc + " --hal sim --no-rt --config " + kConfig + " --scenario hover --trajectory " + csv, both), 0);
+  EXPECT_NE(run(kFc + " --arm auto --hal sim --no-rt --config " + kConfig + " --scenario hover --trajectory " + csv, both), 0);
   EXPECT_NE(both.find("excludes"), std::string::npos) << both;
 }
 
@@ -118,7 +118,7 @@ TEST(TrajectoryAcceptance, ABadFileStopsBothBinariesBeforeArmingNamingTheLine) {
   EXPECT_EQ(run(kSim + " --config " + kConfig + " --trajectory " + bad + " --out " + kDir + "/bad_sim", out), 2);
   EXPECT_NE(out.find(bad + ":5: repeated time 0.01 s"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(kDir + "/bad_sim/metrics.json"));
-  EXPECT_EQ(run(kFc + " --hal sim --no-rt --config " + kConfig + " --trajectory " + bad + " --out " + kDir + "/bad_fc", out), 2);
+  EXPECT_EQ(run(kFc + " --arm auto --hal sim --no-rt --config " + kConfig + " --trajectory " + bad + " --out " + kDir + "/bad_fc", out), 2);
   EXPECT_NE(out.find("not armed"), std::string::npos) << out;
   EXPECT_NE(out.find(bad + ":5: repeated time 0.01 s"), std::string::npos) << out;
   EXPECT_EQ(out.find("armed and tracking"), std::string::npos) << out;

@@ -83,7 +83,7 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
     ) > "$OUT/fault.txt" 2>&1 &
     FPID=$!
   fi
-  ${FC_WRAP:-} "$FC" --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
+  ${FC_WRAP:-} "$FC" --arm auto --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
     --duration "$SECS" --out "$OUT/fc" > "$OUT/fc.txt" 2>&1
   FRC=$?
   echo "fc_end_at=$(cut -d' ' -f1 /proc/uptime)" > "$OUT/fc_end.txt"

@@ -41,7 +41,7 @@ target_sources(drivers_can_hal_fc_can_bridge_check PRIVATE ${PROJECT_SOURCE_DIR}
 # `omav_fc --hal can` without the interface: a clear error and a non-zero exit (runs anywhere,
 # no vcan needed).
 add_test(NAME drivers_can_fc_missing_iface
-         COMMAND sh -c "out=$($<TARGET_FILE:omav_fc> --hal can --iface omavnocan0 --no-rt --duration 1 --out ${CMAKE_CURRENT_BINARY_DIR}/can_fc_missing 2>&1); rc=$?; echo \"$out rc=$rc\"; [ $rc = 1 ] && echo \"$out\" | grep -q \"CAN interface 'omavnocan0' does not exist\"")
+         COMMAND sh -c "out=$($<TARGET_FILE:omav_fc> --arm auto --hal can --iface omavnocan0 --no-rt --duration 1 --out ${CMAKE_CURRENT_BINARY_DIR}/can_fc_missing 2>&1); rc=$?; echo \"$out rc=$rc\"; [ $rc = 1 ] && echo \"$out\" | grep -q \"CAN interface 'omavnocan0' does not exist\"")
 
 # HIL (b)/(c) closed loop: tests/drivers/can_hal/hil_closed_loop.sh flies `omav_fc --hal can`
 # against can_plant_emulator on vcan0 (through tools/vcan-run; User-Mode Linux here) and checks

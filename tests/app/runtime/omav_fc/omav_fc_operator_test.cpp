@@ -392,10 +392,19 @@ TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeri
   const json& alloc = rt["threads"]["alloc"];
   const double slack_us =
       alloc["wake_latency_us"]["max"].get<double>() + alloc["compute_us"]["max"].get<double>() + 500.0;
-  std::printf("kill -> zero rotor commands at the HAL: %.0f us (allocation period %.0f us, stage delay bound %.0f us)\n",
-              kill_us, period_us, slack_us);
+  const double queued_us = op["kill_to_zero_us"]["last_queued"].get<double>();
+  const double stage_us = op["kill_to_zero_us"]["last_stage"].get<double>();
+  std::printf("kill -> zero rotor commands at the HAL: %.0f us = queued %.0f us + stage %.0f us (allocation period "
+              "%.0f us, stage delay bound %.0f us)\n", kill_us, queued_us, stage_us, period_us, slack_us);
   EXPECT_GT(kill_us, 0.0);
   EXPECT_LE(kill_us, period_us + slack_us);
+  EXPECT_NEAR(queued_us + stage_us, kill_us, 1.0);
+  // The property itself, free of VM noise: the kill is taken by the first stage-2 tick after
+  // it was queued, so the release of that tick lies at most one period after the enqueue (a
+  // period the loop skipped after a host freeze, counted in missed_periods, postpones it).
+  const double missed = alloc["missed_periods"].get<double>();
+  EXPECT_LE(queued_us, period_us * (1.0 + missed)) << missed << " missed allocation periods";
+  EXPECT_LE(stage_us, slack_us);
 }
 
 }  // namespace

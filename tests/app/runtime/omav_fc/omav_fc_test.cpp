@@ -90,7 +90,7 @@ json load(const fs::path& p) {
 }
 
 ProcResult fly(const fs::path& dir, double duration_s, const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> a{kFc, "--hal", "sim", "--config", kConfig, "--scenario", "figure8",
+  std::vector<std::string> a{kFc, "--arm", "auto", "--hal", "sim", "--config", kConfig, "--scenario", "figure8",
                              "--duration", std::to_string(duration_s), "--out", dir.string()};
   a.insert(a.end(), extra.begin(), extra.end());
   return run(a);
@@ -299,7 +299,7 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
 TEST(OmavFc, SigtermDisarmsAndLeavesZeroRotorCommands) {
   const fs::path d = fresh_dir("sigterm");
   const auto t0 = std::chrono::steady_clock::now();
-  const ProcResult r = run({kFc, "--hal", "sim", "--config", kConfig, "--duration", "30", "--out", d.string()}, 3.0);
+  const ProcResult r = run({kFc, "--arm", "auto", "--hal", "sim", "--config", kConfig, "--duration", "30", "--out", d.string()}, 3.0);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_LT(took, 6.0);
@@ -314,7 +314,7 @@ TEST(OmavFc, SigtermDisarmsAndLeavesZeroRotorCommands) {
 
 TEST(OmavFc, SigintDisarmsToo) {
   const fs::path d = fresh_dir("sigint");
-  const ProcResult r = run({kFc, "--hal", "sim", "--config", kConfig, "--duration", "30", "--out", d.string()}, 2.0, SIGINT);
+  const ProcResult r = run({kFc, "--arm", "auto", "--hal", "sim", "--config", kConfig, "--duration", "30", "--out", d.string()}, 2.0, SIGINT);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json rt = load(d / "runtime.json");
   EXPECT_EQ(rt["shutdown_signal"].get<int>(), SIGINT);
@@ -531,7 +531,7 @@ std::map<std::string, long> proc_status_kb(pid_t pid) {
   return m;
 }
 std::map<std::string, long> memory_after_3s(double duration_s, bool no_rt, const fs::path& dir) {
-  std::vector<std::string> a{kFc, "--hal", "sim", "--config", kConfig, "--duration", std::to_string(duration_s),
+  std::vector<std::string> a{kFc, "--arm", "auto", "--hal", "sim", "--config", kConfig, "--duration", std::to_string(duration_s),
                              "--out", dir.string()};
   if (no_rt) a.push_back("--no-rt");
   const fs::path out = dir / "stdout.txt";
@@ -636,7 +636,7 @@ TEST(OmavFc, AnUnwritableOutIsReportedAndDoesNotShortenTheFlight) {
 // clear message and exit 2, before anything starts.
 TEST(OmavFc, BadDurationsAreRefusedWithAClearMessage) {
   for (const char* d : {"inf", "nan", "0", "-1", "1e12"}) {
-    const ProcResult r = run({kFc, "--hal", "sim", "--config", kConfig, "--duration", d});
+    const ProcResult r = run({kFc, "--arm", "auto", "--hal", "sim", "--config", kConfig, "--duration", d});
     EXPECT_EQ(r.exit_code, 2) << d << ": " << r.output;
     EXPECT_NE(r.output.find("--duration"), std::string::npos) << d << ": " << r.output;
     EXPECT_EQ(r.output.find("armed"), std::string::npos) << d << ": nothing may start";
@@ -649,7 +649,7 @@ TEST(OmavFc, WithoutPrivilegesWarnsAndFallsBackToSchedOther) {
   const fs::path d = fresh_dir("unprivileged");
   chmod(d.c_str(), 0777);
   chmod(d.parent_path().c_str(), 0777);
-  const ProcResult r = run({kFc, "--hal", "sim", "--config", kConfig, "--duration", "3", "--out", d.string()}, -1.0,
+  const ProcResult r = run({kFc, "--arm", "auto", "--hal", "sim", "--config", kConfig, "--duration", "3", "--out", d.string()}, -1.0,
                     SIGTERM, true);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("FALLING BACK TO SCHED_OTHER"), std::string::npos) << r.output;
