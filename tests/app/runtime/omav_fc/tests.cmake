@@ -7,3 +7,9 @@ endif()
 if(TARGET app_runtime_omav_fc_omav_fc_operator_test)
   add_dependencies(app_runtime_omav_fc_omav_fc_operator_test omav_fc omav_ctl omav_sim)
 endif()
+# omav_fc's operator link and trajectory slots are part of the omav_fc executable: compiled
+# into their unit test too.
+if(TARGET app_runtime_omav_fc_operator_link_test)
+  target_sources(app_runtime_omav_fc_operator_link_test PRIVATE ${PROJECT_SOURCE_DIR}/app/omav_fc/operator_link.cpp
+                                                                ${PROJECT_SOURCE_DIR}/app/omav_fc/trajectory_slot_table.cpp)
+endif()
