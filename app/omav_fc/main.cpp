@@ -126,15 +126,16 @@ struct Flight {
   std::unique_ptr<faults::SampleFaults> sample_faults;
   std::unique_ptr<telemetry::LogRing> log;        // allocation thread → writer
   std::unique_ptr<telemetry::LogWriter> writer;   // non-RT: streams log.csv, gathers the metrics
-  std::unique_ptr<fc::FlightRuntime> rt;
-  runtime::ProcessRtReport process;
-  // Command mode only.
+  // Command mode only (declared before rt: the real-time threads use them until rt is gone).
   config::OperatorConfig ops_cfg;
   std::unique_ptr<fc::OperatorLink> link;           // operator thread ↔ allocation thread
   std::unique_ptr<fc::TrajectorySlotTable> slots;   // `track FILE` trajectories
   std::int32_t last_track_slot{-1};                 // operator thread: the slot last commanded
-  std::unique_ptr<ops::OperatorServer> server;
   StatusBoard board;
+  std::unique_ptr<fc::FlightRuntime> rt;
+  runtime::ProcessRtReport process;
+  // Last: destroyed first (its thread calls handlers that use link, slots, board and rt).
+  std::unique_ptr<ops::OperatorServer> server;
   bool sim() const { return world != nullptr; }
   bool command_mode() const { return link != nullptr; }
 };
