@@ -289,16 +289,33 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
   ASSERT_EQ(r.exit_code, 0) << r.out;
   ASSERT_TRUE(f.wait_mode("disarmed", 90.0)) << "no touchdown:\n" << read_text(f.log);
   EXPECT_EQ(f.status("armed"), "no");
+  {
+    // Landed on the simulated ground at rest (the world runs on, not frozen): the pre-arm
+    // checks pass again, so it can be armed (and disarmed) for a next flight.
+    std::istringstream p(f.status("position_W_m"));
+    double x = 0, y = 0, z = 1;
+    p >> x >> y >> z;
+    EXPECT_NEAR(z, 0.0, 0.02) << "sim.ground.z_m";
+  }
+  r = arm(f);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  r = f.ctl({"disarm"});
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(f.status("mode"), "disarmed");
 
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
   expect_no_heap_or_locks_in_rt_threads(rt);
   EXPECT_EQ(rt["arm"], "operator");
   EXPECT_EQ(rt["flight_modes"]["final_mode"], "disarmed");
-  EXPECT_EQ(rt["flight_modes"]["final_cause"], "touchdown");
+  EXPECT_EQ(rt["flight_modes"]["final_cause"], "none");  // the operator's disarm, after the touchdown
+  bool touchdown = false;
+  for (const json& c : rt["flight_modes"]["changes_seen"])
+    touchdown = touchdown || (c["from"] == "land" && c["to"] == "disarmed" && c["cause"] == "touchdown");
+  EXPECT_TRUE(touchdown) << rt["flight_modes"].dump();
   EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 1);
   EXPECT_GE(rt["flight_modes"]["commands_refused"].get<int>(), 1);  // the takeoff before arm
-  EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 4);  // arm, takeoff, track, land
+  EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 6);  // arm, takeoff, track, land, arm, disarm
   EXPECT_EQ(rt["operator"]["withdrawn"].get<int>(), 0);
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
   EXPECT_EQ(rt["failsafe"]["nonfinite_commands_to_hal"].get<int>(), 0);
