@@ -274,6 +274,21 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
     EXPECT_NEAR(y, 0.0, 0.1);
   }
 
+  // A bad trajectory file is refused before it reaches the flight step, with the file's own
+  // error (file and line), and changes nothing.
+  {
+    std::string csv = read_text(fig8);
+    const auto r1 = csv.find('\n', csv.find("t_s")) + 1;    // the first data row (t = 0) ...
+    const auto r2 = csv.find('\n', r1) + 1;
+    const auto r3 = csv.find('\n', r2) + 1;
+    csv.insert(r3, csv.substr(r1, r2 - r1));                  // ... again after the second: time goes back
+    const fs::path bad = exp_dir / "back.csv";
+    std::ofstream(bad) << csv;
+    r = f.ctl({"track", bad.string()});
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_EQ(r.out.find("refused: bad_argument: " + bad.string() + ":"), 0u) << r.out;
+    EXPECT_EQ(f.status("mode"), "hold");
+  }
   r = f.ctl_retrying({"track", fig8.string()});
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(f.status("mode"), "track");
@@ -314,7 +329,8 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
     touchdown = touchdown || (c["from"] == "land" && c["to"] == "disarmed" && c["cause"] == "touchdown");
   EXPECT_TRUE(touchdown) << rt["flight_modes"].dump();
   EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 1);
-  EXPECT_GE(rt["flight_modes"]["commands_refused"].get<int>(), 1);  // the takeoff before arm
+  EXPECT_GE(rt["flight_modes"]["commands_refused"].get<int>(), 1);  // the takeoff before arm (the bad
+                                                                    // file never reached the step)
   EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 6);  // arm, takeoff, track, land, arm, disarm
   EXPECT_EQ(rt["operator"]["withdrawn"].get<int>(), 0);
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
