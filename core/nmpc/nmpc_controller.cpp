@@ -33,6 +33,11 @@ std::unique_ptr<NmpcController> NmpcController::create(const NmpcParams& p,
 
 void NmpcController::reset(const ControllerInput& in) noexcept {
   if (!finite_input(in)) return;
+  // The last output belongs to the solve before the reset (a previous flight, with its own
+  // time origin, or the flight before a failsafe): the actuator-lead offset of wrench_state()
+  // must not extrapolate it to this instant (a second take-off would start from a wrench state
+  // off by last_u0 · (t_now − t0_old)); the first command after a reset starts at w_applied.
+  last_out_ = WrenchTrajectory{};
   ref_ = in.ref;
   solver_->set_disturbance(in.d_hat);
   const VecX x0 = pack_state(in.w_applied, in.x);

@@ -482,6 +482,49 @@ TEST(NmpcController, ActuatorLeadKeepsTheCommandContinuousAndLeadsTheRamp) {
 }
 
 
+TEST(NmpcController, AfterAResetTheFirstWrenchStateIsTheAppliedWrenchNotTheOldOutputExtrapolated) {
+  // omav_fc's second take-off (issue 12): the controller is reset with a new reference whose
+  // flight time starts again at 0. With an actuator lead the wrench state of x0 is w_applied
+  // minus the offset of the last command from the last prediction, evaluated now; the last
+  // command of the previous flight (t0 ≈ 3 s) extrapolated to t = 0 is no offset at all but
+  // 3 s × its wrench rate. After a reset x0's wrench must be the applied wrench.
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.actuator_lead_s = 0.025;
+  auto c = NmpcController::create(p, rb);
+  ASSERT_TRUE(c);
+  const HarmonicReference fig8 = figure_eight();
+  RigidBodyState s;
+  s.p_W_m = Vec3(0.0, 0.0, 1.0);
+  WrenchTrajectory traj;
+  Wrench w_applied = hover_wrench(rb, s.q_WB);
+  for (int i = 0; i < 300; ++i) {  // first flight: 3 s of the figure eight (ramping up)
+    const double t = 0.01 * i;
+    ControllerInput in;
+    in.t_s = t;
+    in.x = s;
+    in.w_applied = w_applied;
+    in.ref = &fig8;
+    ASSERT_EQ(c->compute(in, traj), ControllerStatus::kOk);
+    c->prepare(t + 0.01);
+    for (int j = 0; j < 10; ++j) s = rigid_body_rk4(rb, s, traj.at(t + 0.001 * j + 0.0005), {}, 0.001);
+    w_applied = traj.at(t + 0.01);
+  }
+  ASSERT_GT(c->solver().u(0).norm(), 0.1) << "the last command must have a wrench rate for the test to bite";
+  // Second flight: landed elsewhere, at rest, hover wrench applied, a new reference from t = 0.
+  RigidBodyState s2;
+  s2.p_W_m = Vec3(0.5, 0.2, 1.0);
+  const PoseReference hold(s2.p_W_m);
+  ControllerInput in;
+  in.t_s = 0.0;
+  in.x = s2;
+  in.w_applied = hover_wrench(rb, s2.q_WB);
+  in.ref = &hold;
+  ASSERT_EQ(c->compute(in, traj), ControllerStatus::kOk);
+  EXPECT_LE((c->solver().x(0).head<6>() - in.w_applied.stacked()).norm(), 1e-9);
+  EXPECT_LE((traj.w0.stacked() - in.w_applied.stacked()).norm(), 1e-9) << "no jump from the applied wrench";
+}
+
 // ---- Issue 14: the rate-bound figure eight (ḟ ≤ 8 N/s is active on most ticks).
 NmpcParams rate_bound_params() {
   NmpcParams p = params();
