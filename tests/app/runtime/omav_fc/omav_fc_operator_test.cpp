@@ -391,7 +391,7 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
   EXPECT_FALSE(fs::exists(f.socket));
 }
 
-TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeriod) {
+TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeriodAndASecondFlightFollows) {
   Fc f = start_fc("kill");
   ASSERT_FALSE(f.status("mode").empty()) << read_text(f.log);
   ProcRun r = arm(f);
@@ -407,6 +407,25 @@ TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeri
   EXPECT_EQ(f.status("mode"), "disarmed");
   EXPECT_EQ(f.status("armed"), "no");
 
+  // It falls onto the simulated ground and rests there; a second flight in the same run (the
+  // world is not frozen; flight time 0 of the second take-off comes from the flight step):
+  // arm again once at rest, climb, hover at 1 m above the new start, land.
+  r = arm(f);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = f.ctl({"takeoff", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_TRUE(f.wait_mode("hold", 60.0)) << read_text(f.log);
+  {
+    std::istringstream p(f.status("position_W_m"));
+    double x = 9, y = 9, z = 9;
+    p >> x >> y >> z;
+    EXPECT_NEAR(z, 1.0, 0.1) << "second flight hovers 1 m above the ground";
+    EXPECT_NEAR(x, 0.0, 0.2);
+    EXPECT_NEAR(y, 0.0, 0.2);
+  }
+  r = f.ctl({"kill"});  // the second kill: also measured
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
   expect_no_heap_or_locks_in_rt_threads(rt);
@@ -415,7 +434,12 @@ TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeri
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
   const json& op = rt["operator"];
   EXPECT_EQ(op["kills_not_zero"].get<int>(), 0) << "the kill's tick wrote a non-zero rotor command";
-  ASSERT_EQ(op["kill_to_zero_us"]["n"].get<int>(), 1);
+  ASSERT_EQ(op["kill_to_zero_us"]["n"].get<int>(), 2);
+  EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 2);
+  EXPECT_LE(op["kill_to_zero_us"]["max"].get<double>(),
+            op["allocation_period_us"].get<double>() + rt["threads"]["alloc"]["wake_latency_us"]["max"].get<double>() +
+                rt["threads"]["alloc"]["compute_us"]["max"].get<double>() + 500.0)
+      << "both kills";
   // Queued → HAL write of all-zero rotor commands: the first allocation stage 2 after the
   // command was queued takes it, so at most one allocation period (5 ms) plus the delay that
   // stage itself suffered: its wake-up latency and compute time on this shared VM (both
