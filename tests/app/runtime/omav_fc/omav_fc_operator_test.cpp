@@ -82,11 +82,16 @@ ProcRun run(const std::vector<std::string>& argv, const fs::path& dir) {
   return r;
 }
 
-// The shipped config with the operator socket in `dir`. One deliberate change, stated: the
-// shortest go-to / stop (flight.reference.min_duration_s) is 2 s instead of 0.2 s. With 0.2 s a
-// stop from the moving figure eight (`land` or `hold` during `track`) is planned in ~0.6 s;
-// inside the NMPC's wrench-rate bounds but, flown in real time against the tilt servos (3 rad/s),
-// it diverged and crashed in both omav_fc runs tried (2026-12-20; reported to the lead).
+// The shipped config with the operator socket in `dir`. Two deliberate changes, stated (both
+// reported to the lead, 2026-12-20, for the flight modes' defaults):
+// - the shortest go-to / stop (flight.reference.min_duration_s) is 2 s instead of 0.2 s. With
+//   0.2 s a stop from the moving figure eight (`land` or `hold` during `track`) is planned in
+//   ~0.6 s; inside the NMPC's wrench-rate bounds but, flown in real time against the tilt
+//   servos (3 rad/s), it diverged and crashed in both omav_fc runs tried;
+// - touchdown is declared after 0.1 s instead of 0.5 s (flight.touchdown.time_s). The land
+//   reference goes on down while the vehicle rests on the ground; within ~0.35 s the NMPC has
+//   reversed the thrust (tilts turned by ~π), the servos keep that angle through the disarm,
+//   and the next take-off starts with the rotors pointing down and crashes.
 fs::path write_config(const fs::path& dir) {
   std::string y = read_text(kConfig);
   auto replace = [&](const std::string& a, const std::string& b) {
@@ -96,6 +101,7 @@ fs::path write_config(const fs::path& dir) {
   };
   replace("socket_path: /run/omav/omav_fc.sock", "socket_path: " + (dir / "fc.sock").string());
   replace("    min_duration_s: 0.2 ", "    min_duration_s: 2.0 ");
+  replace("    time_s: 0.5\n", "    time_s: 0.1\n");  // flight.touchdown.time_s
   const fs::path p = dir / "omav.yaml";
   std::ofstream(p) << y;
   return p;
@@ -312,26 +318,36 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
     p >> x >> y >> z;
     EXPECT_NEAR(z, 0.0, 0.02) << "sim.ground.z_m";
   }
+  // A second flight from where it landed: arm, climb, hover 1 m up, land again.
   r = arm(f);
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  r = f.ctl({"disarm"});
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_EQ(f.status("mode"), "disarmed");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = f.ctl({"takeoff", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_TRUE(f.wait_mode("hold", 60.0)) << "second flight: no hold:\n" << read_text(f.log);
+  {
+    std::istringstream p(f.status("position_W_m"));
+    double x = 0, y = 0, z = 0;
+    p >> x >> y >> z;
+    EXPECT_NEAR(z, 1.0, 0.1) << "second flight hovers 1 m above the ground";
+  }
+  r = f.ctl_retrying({"land"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_TRUE(f.wait_mode("disarmed", 90.0)) << "second flight: no touchdown:\n" << read_text(f.log);
 
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
   expect_no_heap_or_locks_in_rt_threads(rt);
   EXPECT_EQ(rt["arm"], "operator");
   EXPECT_EQ(rt["flight_modes"]["final_mode"], "disarmed");
-  EXPECT_EQ(rt["flight_modes"]["final_cause"], "none");  // the operator's disarm, after the touchdown
-  bool touchdown = false;
+  EXPECT_EQ(rt["flight_modes"]["final_cause"], "touchdown");
+  int touchdowns = 0;
   for (const json& c : rt["flight_modes"]["changes_seen"])
-    touchdown = touchdown || (c["from"] == "land" && c["to"] == "disarmed" && c["cause"] == "touchdown");
-  EXPECT_TRUE(touchdown) << rt["flight_modes"].dump();
-  EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 1);
+    touchdowns += (c["from"] == "land" && c["to"] == "disarmed" && c["cause"] == "touchdown") ? 1 : 0;
+  EXPECT_EQ(touchdowns, 2) << rt["flight_modes"].dump();
+  EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 2);
   EXPECT_GE(rt["flight_modes"]["commands_refused"].get<int>(), 1);  // the takeoff before arm (the bad
                                                                     // file never reached the step)
-  EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 6);  // arm, takeoff, track, land, arm, disarm
+  EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 7);  // arm, takeoff, track, land, arm, takeoff, land
   EXPECT_EQ(rt["operator"]["withdrawn"].get<int>(), 0);
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
   EXPECT_EQ(rt["failsafe"]["nonfinite_commands_to_hal"].get<int>(), 0);
