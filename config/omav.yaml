@@ -231,7 +231,7 @@ operator:
 flight:
   reference:
     margin: 0.8                          # fraction of each NMPC bound a plan may use, (0.05, 1]
-    min_duration_s: 0.2                  # shortest go-to / blend tried
+    min_duration_s: 1.0                  # shortest go-to / blend tried (gentler than the bounds allow)
     max_duration_s: 20.0                 # none feasible up to this: the command is refused
   failsafe_min_duration_s: 2.0           # a failsafe's stop / landing blend lasts at least this
   takeoff:

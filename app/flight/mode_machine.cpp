@@ -80,6 +80,7 @@ void ModeMachine::set_mode(Mode m, ModeCause c) noexcept {
   if (m != mode_) {
     ++changes_;
     touchdown_since_s_ = -1.0;
+    contact_ = false;
   }
   mode_ = m;
   cause_ = c;
@@ -116,17 +117,40 @@ bool ModeMachine::plan_land(double t_s, bool failsafe, ReferencePlan* plan) noex
 
 bool ModeMachine::touchdown(const ModeInputs& in) noexcept {
   if (mode_ != Mode::kLand || in.x == nullptr || !in.state_usable) {
+    if (contact_ && mode_ == Mode::kLand) {  // no state to judge: go on descending
+      ReferencePlan plan;
+      plan_land(in.t_s, false, &plan);
+    }
+    contact_ = false;
     touchdown_since_s_ = -1.0;
     return false;
   }
+  // Two stages (docs/flight-modes.md): contact, when the vehicle stops descending while the
+  // reference goes on below it (the descent is then held where it is, pressing gently instead
+  // of winding the error up); touchdown, when contact lasts touchdown.time_s. Contact ends if
+  // the vehicle moves again or the reference is no longer below it (half the lag: hysteresis
+  // against noise), and the descent resumes from the held reference.
   const double vz = in.x->v_W_m_s().z();
   const double lag = in.x->p_W_m.z() - ref_.evaluate(in.t_s).p_W_m.z();
-  const bool resting = std::abs(vz) < p_.touchdown.max_speed_m_s && lag > p_.touchdown.min_lag_m;
-  if (!resting) {
+  const bool slow = std::abs(vz) < p_.touchdown.max_speed_m_s;
+  if (!contact_) {
+    if (!(slow && lag > p_.touchdown.min_lag_m)) return false;
+    contact_ = true;
+    touchdown_since_s_ = in.t_s;
+    const ReferencePoint r = ref_.evaluate(in.t_s);
+    ref_.set_hold(r.p_W_m, r.q_WB);
+    return p_.touchdown.time_s <= 0.0;
+  }
+  if (!slow || !(lag > 0.5 * p_.touchdown.min_lag_m)) {
+    contact_ = false;
     touchdown_since_s_ = -1.0;
+    ReferencePlan plan;
+    if (!plan_land(in.t_s, false, &plan)) {
+      const ReferencePoint r = ref_.evaluate(in.t_s);
+      ref_.set_hold(r.p_W_m, r.q_WB);  // stays held; the next contact check decides again
+    }
     return false;
   }
-  if (touchdown_since_s_ < 0.0) touchdown_since_s_ = in.t_s;
   return in.t_s - touchdown_since_s_ >= p_.touchdown.time_s;
 }
 

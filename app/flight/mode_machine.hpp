@@ -110,6 +110,11 @@ class ModeMachine {
   CommandRefusal handle(const OperatorCommand& op, const ModeInputs& in, Command* sup, char* detail,
                         std::size_t n) noexcept;
   bool touchdown(const ModeInputs& in) noexcept;
+ public:
+  /// land: ground contact suspected (the descent is held); touchdown follows after time_s.
+  bool ground_contact() const noexcept { return contact_; }
+
+ private:
 
   ModeParams p_;
   RigidBodyParams model_;
@@ -120,6 +125,7 @@ class ModeMachine {
   ModeReference ref_;
   ReferencePoint last_valid_{};    // the newest finite reference sample
   double touchdown_since_s_{-1.0};
+  bool contact_{false};            // land: ground contact suspected, descent held
   std::uint32_t changes_{0};
   std::uint64_t accepted_{0};
   std::uint64_t refused_{0};

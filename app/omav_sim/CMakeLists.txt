@@ -3,7 +3,7 @@ list(REMOVE_ITEM _srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(omav_simrun STATIC ${_srcs})
 target_include_directories(omav_simrun PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omav_simrun PUBLIC omav_flight omav_faults omav_runtime omav_telemetry omav_sim_hal omav_config)
-target_link_libraries(omav_simrun PUBLIC omav_compose omav_trajectory)
+target_link_libraries(omav_simrun PUBLIC omav_compose omav_trajectory omav_ops)
 omav_strict_warnings(omav_simrun)
 target_link_libraries(omav_app_libs INTERFACE omav_simrun)
 

@@ -4,15 +4,21 @@
 //                                --scenario: from its first point to its end, same outputs
 //   --export-trajectory FILE     write --scenario as a trajectory file (at --rate HZ, default
 //                                100; --duration; --export-pose-only) and exit, no simulation
+//   --mission FILE               play timed operator commands (docs/operator-protocol.md) through
+//                                the mode machine from the ground; events.csv lists each
+//                                command's reply and each mode change
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "app/config/config_error.hpp"
 #include "app/config/scenario_config.hpp"
 #include "app/compose/controller_factory.hpp"
 #include "app/faults/fault_plan.hpp"
+#include "app/ops/command_text.hpp"
+#include "app/ops/mission_file.hpp"
 #include "app/omav_sim/sim_runner.hpp"
 #include "app/trajectory/trajectory_export.hpp"
 #include "app/trajectory/trajectory_file.hpp"
@@ -31,12 +37,15 @@ int main(int argc, char** argv) {
   auto* scen = app.add_option("--scenario", opt.scenario, "scenario: figure8|figure8-fast|translation|hover|step (or any in the config)");
   auto* traj = app.add_option("--trajectory", opt.trajectory, "fly a trajectory file (docs/trajectory-format.md) instead of a scenario");
   traj->excludes(scen);
+  auto* mis = app.add_option("--mission", opt.mission,
+                             "play a mission file (timed operator commands, docs/operator-protocol.md) from the ground");
+  mis->excludes(scen)->excludes(traj);
   std::string export_file;
   double export_rate = 100.0;
   bool export_pose_only = false;
   auto* exp_opt = app.add_option("--export-trajectory", export_file,
                              "write --scenario as a trajectory file and exit (docs/trajectory-format.md)");
-  exp_opt->excludes(traj);
+  exp_opt->excludes(traj)->excludes(mis);
   app.add_option("--rate", export_rate, "--export-trajectory: rows per second, 10..10000 (default 100)")->needs(exp_opt);
   app.add_flag("--export-pose-only", export_pose_only, "--export-trajectory: only t, position, quaternion")->needs(exp_opt);
   app.add_option("--controller", opt.controller, "controller (default: the best available)")
@@ -84,6 +93,22 @@ int main(int argc, char** argv) {
       if (!note.empty()) std::cerr << "omav_sim: note: " << note << "\n";
     }
     simrun::SimRun run = simrun::run_simulation(root, opt);
+    // The mission's events, as they happened.
+    std::vector<std::string> event_lines;
+    for (const simrun::MissionEvent& e : run.events) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%.3f", e.t_s);
+      if (e.is_command)
+        event_lines.push_back(std::string(t) + ",command,\"line " + std::to_string(e.line) + ": " +
+                              ops::command_text(e.command) + " -> " + ops::reply_text(e.reply) + "\"");
+      else
+        event_lines.push_back(std::string(t) + ",mode,\"" + flight::to_string(e.mode) +
+                              (e.cause != flight::ModeCause::kNone ? std::string(" (") + flight::to_string(e.cause) + ")"
+                                                                   : std::string()) +
+                              "\"");
+    }
+    for (const std::string& l : event_lines) std::cout << l << "\n";
+    if (run.events_dropped > 0) std::cerr << "omav_sim: " << run.events_dropped << " mission events not recorded\n";
     std::cout << telemetry::format_table(run.metrics);
     // Every output is attempted and each failure reported; the run fails if any is missing.
     std::error_code ec;
@@ -100,13 +125,25 @@ int main(int argc, char** argv) {
     };
     attempt(out_dir + "/log.csv", [&](const std::string& p) { run.log.write_csv(p, run.n_units, run.n_rotors); });
     attempt(out_dir + "/metrics.json", [&](const std::string& p) { telemetry::write_metrics_json(run.metrics, p); });
+    if (!opt.mission.empty())
+      attempt(out_dir + "/events.csv", [&](const std::string& p) {
+        std::ofstream f(p);
+        f << "t_s,kind,text\n";
+        for (const std::string& l : event_lines) f << l << "\n";
+        f.close();
+        if (!f) throw std::runtime_error("write failed");
+      });
     if (!ok) return 2;
-    std::cout << "wrote " << out_dir << "/log.csv and " << out_dir << "/metrics.json\n";
+    std::cout << "wrote " << out_dir << "/log.csv" << (opt.mission.empty() ? "" : ", events.csv") << " and " << out_dir
+              << "/metrics.json\n";
   } catch (const config::ConfigError& e) {
     std::cerr << "omav_sim: configuration error: " << e.what() << "\n";
     return 2;
   } catch (const trajectory::TrajectoryFileError& e) {
     std::cerr << "omav_sim: trajectory file error: " << e.what() << "\n";
+    return 2;
+  } catch (const ops::MissionError& e) {
+    std::cerr << "omav_sim: mission file error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "omav_sim: " << e.what() << "\n";

@@ -10,13 +10,22 @@
 
 namespace omav::trajectory {
 
-config::Scenario load_trajectory_scenario(const config::YamlNode& root, const std::string& path) {
+void load_trajectory(const config::YamlNode& root, const std::string& path, SampledTrajectory& out) {
   const config::VehicleConfig vehicle = config::parse_vehicle(root);
   const nmpc::NmpcParams nmpc = config::parse_nmpc(root, vehicle.limits);
   const TrajectoryTable table = read_trajectory_file(path);
+  assign_table(table, out);
+  try {
+    check_feasible(table, out, vehicle.body, nmpc);
+  } catch (...) {
+    out.assign(nullptr, 0, SampleColumns{});  // holds no points: never flown
+    throw;
+  }
+}
+
+config::Scenario load_trajectory_scenario(const config::YamlNode& root, const std::string& path) {
   auto ref = std::make_unique<SampledTrajectory>();  // ~3.5 MB, once, at start-up
-  assign_table(table, *ref);
-  check_feasible(table, *ref, vehicle.body, nmpc);
+  load_trajectory(root, path, *ref);
   config::Scenario sc;
   sc.name = "trajectory:" + path;
   sc.duration_s = ref->end_s();

@@ -8,11 +8,16 @@
 
 #include "app/config/scenario_config.hpp"
 #include "app/config/yaml_reader.hpp"
+#include "core/reference/sampled_trajectory.hpp"
 
 namespace omav::trajectory {
 
 /// Throws TrajectoryFileError ("FILE:LINE: reason") or config::ConfigError.
 config::Scenario load_trajectory_scenario(const config::YamlNode& root, const std::string& path);
+
+/// The same checks, into an existing (pre-allocated) trajectory: `track FILE` slots. Not for
+/// real-time threads (reads the file, allocates the table). On error `out` holds no points.
+void load_trajectory(const config::YamlNode& root, const std::string& path, SampledTrajectory& out);
 
 /// Empty if the trajectory ends at rest; else a note that the reference stops there (after its
 /// end the reference holds the last pose at rest: a step in velocity the NMPC sees a horizon

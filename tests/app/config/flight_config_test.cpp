@@ -25,7 +25,7 @@ TEST(FlightConfig, TheShippedValuesReachModeParams) {
   b.f_max_B_N = Vec3(11.0, 12.0, 13.0);
   const flight::ModeParams p = parse_flight(YamlNode::load_file(shipped()), b);
   EXPECT_DOUBLE_EQ(p.plan.margin, 0.8);
-  EXPECT_DOUBLE_EQ(p.plan.min_duration_s, 0.2);
+  EXPECT_DOUBLE_EQ(p.plan.min_duration_s, 1.0);
   EXPECT_DOUBLE_EQ(p.plan.max_duration_s, 20.0);
   EXPECT_DOUBLE_EQ(p.failsafe_min_duration_s, 2.0);
   EXPECT_DOUBLE_EQ(p.takeoff.height_m, 1.0);
