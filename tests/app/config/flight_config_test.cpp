@@ -56,7 +56,7 @@ void expect_error(const std::string& from, const std::string& to, const std::str
 
 TEST(FlightConfig, OutOfRangeValuesNameTheKeyAndTheRange) {
   expect_error("margin: 0.8", "margin: 1.5", "flight.reference.margin", "0.05");
-  expect_error("max_duration_s: 20.0", "max_duration_s: 0.1", "flight.reference.max_duration_s", "0.2");
+  expect_error("max_duration_s: 20.0", "max_duration_s: 0.1", "flight.reference.max_duration_s", "1");
   expect_error("height_m: 1.0", "height_m: 11.0", "flight.takeoff.height_m", "10");
   expect_error("descent_rate_m_s: 0.3", "descent_rate_m_s: nan", "flight.land.descent_rate_m_s", "finite");
   expect_error("max_withheld_fraction: 0.3", "max_withheld_fraction: -0.1", "flight.degraded.max_withheld_fraction",
