@@ -263,7 +263,7 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   mi.flying = flying_;
   mi.supervisor = fsm_.mode();
   mi.reason = fsm_.reason();
-  mi.state_usable = have_gated_ && raw_ok_ && fi.state_age == SampleAge::kFresh;
+  mi.state_usable = have_gated_ && fi.state_age == SampleAge::kFresh;  // what the controllers fly on
   mi.x = have_gated_ ? &gated_.x : nullptr;
   mi.prearm_failures = prearm_failures(read_ns, in);
   mi.state_degraded = flying_ && state_degraded();
