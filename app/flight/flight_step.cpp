@@ -261,6 +261,7 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
   ModeInputs mi;
   mi.t_s = flying_ ? hal::flight_time_s(now_ns, takeoff_ns_) : 0.0;
   mi.flying = flying_;
+  mi.takeoff_ns = takeoff_ns_;
   mi.supervisor = fsm_.mode();
   mi.reason = fsm_.reason();
   mi.state_usable = have_gated_ && fi.state_age == SampleAge::kFresh;  // what the controllers fly on

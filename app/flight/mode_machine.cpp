@@ -1,8 +1,10 @@
 #include "app/flight/mode_machine.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "app/flight/detail_text.hpp"
+#include "hal/time_base.hpp"
 
 namespace omav::flight {
 
@@ -326,8 +328,17 @@ CommandRefusal ModeMachine::handle(const OperatorCommand& op, const ModeInputs& 
         t.add("track: no valid trajectory loaded in slot ").add_int(op.track_slot);
         return CommandRefusal::kBadArgument;
       }
-      // Onto the trajectory, its t = 0 now, from the reference in use (continuous).
-      const ShiftedReference base(*traj, ts - traj->start_s());
+      // Onto the trajectory, its t = 0 now (or at the given time), from the reference in use
+      // (continuous).
+      const double t0 = op.track_t0_ns == std::numeric_limits<std::int64_t>::min()
+                            ? ts
+                            : hal::flight_time_s(op.track_t0_ns, in.takeoff_ns);
+      if (!std::isfinite(t0) || std::abs(t0 - ts) > 1e6) {
+        t.add("track: start time not finite / more than 1e6 s away");
+        return CommandRefusal::kBadArgument;
+      }
+      const double t_shift = t0 - traj->start_s();
+      const ShiftedReference base(*traj, t_shift);
       const ReferencePoint from = ref_.evaluate(ts);
       ReferenceBlend blend;
       plan = plan_blend(base, from, ts, model_, p_.bounds, p_.plan, blend);
@@ -339,7 +350,12 @@ CommandRefusal ModeMachine::handle(const OperatorCommand& op, const ModeInputs& 
         return plan.status == PlanStatus::kBadInput ? CommandRefusal::kBadArgument : CommandRefusal::kInfeasible;
       }
       // The stop after its end, from the sample there onto its last pose.
-      const double t_end = ts + (traj->end_s() - traj->start_s());
+      const double t_end = t_shift + traj->end_s();
+      if (!(t_end > ts)) {
+        t.add("track: the trajectory has ended before now (started ").add(ts - t0, 3).add(" s ago, lasts ")
+            .add(traj->end_s() - traj->start_s(), 3).add(" s)");
+        return CommandRefusal::kBadArgument;
+      }
       const ReferencePoint end = t_end >= blend.end_s() ? traj->evaluate(traj->end_s()) : blend.evaluate(base, t_end);
       GotoReference stop;
       const ReferencePlan sp = stop.plan(end, t_end, end.p_W_m, end.q_WB, model_, p_.bounds, p_.plan);
@@ -349,7 +365,7 @@ CommandRefusal ModeMachine::handle(const OperatorCommand& op, const ModeInputs& 
         describe_plan(sp, t);
         return sp.status == PlanStatus::kBadInput ? CommandRefusal::kBadArgument : CommandRefusal::kInfeasible;
       }
-      ref_.set_track(*traj, op.track_slot, ts - traj->start_s(), blend, stop);
+      ref_.set_track(*traj, op.track_slot, t_shift, blend, stop);
       set_mode(Mode::kTrack, ModeCause::kNone);
       t.add("on the trajectory after ").add(plan.duration_s, 2).add(" s, ends at t=").add(t_end, 2)
           .add(" s, at rest ").add(stop.end_s() - t_end, 2).add(" s later");

@@ -62,6 +62,7 @@ void prearm_names(std::uint32_t bits, char* out, std::size_t size) noexcept;
 /// What the mode machine sees each tick.
 struct ModeInputs {
   double t_s{0.0};                     // flight time of this tick (0 on the ground)
+  std::int64_t takeoff_ns{0};          // runtime time of flight time 0 (track_t0_ns → flight time)
   bool flying{false};
   FlightMode supervisor{FlightMode::kDisarmed};   // before this tick's supervisor step
   FailsafeReason reason{FailsafeReason::kNone};

@@ -40,6 +40,10 @@ struct OperatorCommand {
   // track FILE: the file as given (for messages), and the slot of the pre-loaded trajectory.
   char track_file[192]{};
   std::int32_t track_slot{-1};
+  // When the trajectory's t = 0 lies (runtime time, hal/time_base.hpp; a planner's stamp):
+  // INT64_MIN = at the command's tick. In the past: joined where it is by then; in the future:
+  // the blend brings the reference to its first pose, which it holds until then.
+  std::int64_t track_t0_ns{std::numeric_limits<std::int64_t>::min()};
 };
 
 /// Why a command was refused (kNone: accepted). Stable names: to_string() is on the wire.

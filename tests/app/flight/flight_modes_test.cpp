@@ -731,6 +731,36 @@ TEST(FlightModes, ATrajectoryReplacedMidFlightLeavesNoJump) {
   EXPECT_LT((r.x.p_W_m - r.traj[2]->evaluate(t - 0.005 - ts).p_W_m).norm(), 1e-9);
 }
 
+// The streamed-trajectory interface (a planner's stamp): t = 0 at a given runtime time.
+TEST(FlightModes, ATrajectoryStartsAtItsGivenTimeInTheFutureOrThePast) {
+  for (double offset_s : {3.0, -1.0}) {
+    Rig r;
+    r.airborne();
+    OperatorCommand c = track(2);  // from rest at (0, -0.5, 1) to (1, -0.5, 1) in 4 s
+    const std::int64_t t0_ns = r.now + hal::s_to_ns(offset_s);
+    c.track_t0_ns = t0_ns;
+    ASSERT_TRUE(r.send(c).accepted()) << r.last.reply.detail;
+    const double t0 = hal::flight_time_s(t0_ns, r.step->estimate().takeoff_ns);
+    if (offset_s > 0.0) {  // brought to the first pose, held there until t0
+      r.run_s(offset_s - 0.2);
+      const ReferencePoint w = r.ref().evaluate(r.t_flight());
+      EXPECT_LT((w.p_W_m - Vec3(0.0, -0.5, 1.0)).norm(), 1e-9) << w.p_W_m.transpose();
+      EXPECT_LT(w.v_W_m_s.norm(), 1e-9);
+    }
+    r.run_s(offset_s > 0.0 ? 3.0 : 2.0);  // on it (blend over), before its end at t0 + 4 s
+    const double t = r.t_flight();
+    EXPECT_LT((r.ref().evaluate(t).p_W_m - r.traj[2]->evaluate(t - t0).p_W_m).norm(), 1e-9) << offset_s;
+  }
+  // A trajectory that is already over is refused.
+  Rig r;
+  r.airborne();
+  OperatorCommand c = track(2);
+  c.track_t0_ns = r.now - hal::s_to_ns(10.0);
+  const CommandReply a = r.send(c);
+  EXPECT_EQ(a.refusal, CommandRefusal::kBadArgument);
+  EXPECT_NE(detail(a).find("has ended"), std::string::npos) << a.detail;
+}
+
 TEST(FlightModes, ATrajectoryEndingInMotionIsStoppedAtItsLastPoseInsideTheBounds) {
   Rig r;
   r.airborne();
