@@ -12,6 +12,7 @@
 
 #include "app/config/can_config.hpp"
 #include "app/config/ekf_config.hpp"
+#include "app/config/flight_config.hpp"
 #include "app/config/nmpc_config.hpp"
 #include "app/config/operator_config.hpp"
 #include "app/config/pd_config.hpp"
@@ -94,7 +95,7 @@ TEST(ConfigKeys, ABogusSectionIsRefused) {
   const Caught c = load_error(t);
   EXPECT_EQ(c.key, "bogus");
   EXPECT_EQ(c.what, "test.yaml: bogus: unknown section at line " + std::to_string(line_of(t, "bogus:")) +
-                        " (known sections: vehicle, pd, sim, scenarios, runtime, can, ekf, nmpc, operator)");
+                        " (known sections: vehicle, pd, sim, scenarios, runtime, can, ekf, nmpc, operator, flight)");
   EXPECT_NE(load_error("vehicel:\n  mass_kg: 4.5\n").what.find("(did you mean vehicle?)"), std::string::npos);
 }
 
@@ -160,6 +161,7 @@ std::set<std::string> asked_by_every_parser(const YamlNode& root) {
   parse_ekf(root);
   parse_nmpc(root, v.limits);
   parse_operator(root);
+  parse_flight(root, WrenchBounds{});
   std::set<std::string> out;
   for (const auto& k : root.keys_asked()) {
     const std::string p = known_path_of(config_keys(), k);
