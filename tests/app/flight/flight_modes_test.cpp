@@ -314,6 +314,43 @@ TEST(FlightModes, ArmTakeoffHoldGotoTrackLandTouchdownIsTheWholeCycle) {
   EXPECT_LT((r.x.p_W_m - Vec3(2.0, 0.0, 0.5)).norm(), 1e-6);
 }
 
+TEST(FlightModes, DisarmFromArmedAndEveryFlyingSwitchAreAccepted) {
+  Rig r;
+  r.run_s(1.1);
+  ASSERT_TRUE(r.send(cmd(OperatorVerb::kArm)).accepted());
+  CommandReply a = r.send(cmd(OperatorVerb::kDisarm));
+  EXPECT_TRUE(a.accepted()) << a.detail;
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kDisarmed);
+  EXPECT_EQ(r.last.source, ControlSource::kZero);
+  EXPECT_FALSE(r.out.last.armed);
+  // takeoff → land → hold (an operator landing can be aborted) → track → goto → land.
+  r.run_s(0.1);
+  ASSERT_TRUE(r.send(cmd(OperatorVerb::kArm)).accepted());
+  ASSERT_TRUE(r.send(takeoff(1.0)).accepted());
+  r.run_s(1.0);
+  a = r.send(cmd(OperatorVerb::kLand));
+  EXPECT_TRUE(a.accepted()) << a.detail;
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kLand);
+  r.run_s(0.5);
+  a = r.send(cmd(OperatorVerb::kHold));
+  EXPECT_TRUE(a.accepted()) << a.detail;
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kHold);
+  a = r.send(track(0));
+  EXPECT_TRUE(a.accepted()) << a.detail;
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kTrack);
+  r.run_s(0.5);
+  a = r.send(go_to(Vec3(0.5, 0.5, 1.5), 0.3));
+  EXPECT_TRUE(a.accepted()) << a.detail;
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kGoto);
+  r.run_s(0.5);
+  a = r.send(cmd(OperatorVerb::kLand));
+  EXPECT_TRUE(a.accepted()) << a.detail;
+  EXPECT_EQ(r.last.status.flight_mode, Mode::kLand);
+  ASSERT_TRUE(r.until(Mode::kDisarmed, 20.0));
+  EXPECT_EQ(r.last.status.mode_cause, ModeCause::kTouchdown);
+  EXPECT_EQ(r.last.status.commands_refused, 0u);
+}
+
 TEST(FlightModes, TouchdownNeedsContactForTheWholeTimeAndHoldsTheDescentMeanwhile) {
   Rig r;
   r.airborne();
