@@ -32,7 +32,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 if(OMAV_SANITIZE)
-  add_compile_options(-fsanitize=${OMAV_SANITIZE} -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=${OMAV_SANITIZE} -fno-omit-frame-pointer)  # debug level: the build type (tools/omav-sanitize: -g1)
   add_link_options(-fsanitize=${OMAV_SANITIZE})
 endif()
 if(OMAV_NATIVE)
