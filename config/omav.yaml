@@ -230,7 +230,8 @@ operator:
 # made inside the NMPC's own wrench and wrench-rate bounds (nmpc: below) times `margin`.
 flight:
   reference:
-    margin: 0.8                          # fraction of each NMPC bound a plan may use, (0.05, 1]
+    margin: 0.8                          # fraction of the NMPC's force/torque bounds a plan may use
+    rate_margin: 0.3                     # ... of its force-rate/torque-rate bounds, (0.05, 1]: see below
     min_duration_s: 1.0                  # shortest go-to / blend tried (gentler than the bounds allow)
     max_duration_s: 20.0                 # none feasible up to this: the command is refused
   failsafe_min_duration_s: 2.0           # a failsafe's stop / landing blend lasts at least this

@@ -9,6 +9,7 @@ flight::ModeParams parse_flight(const YamlNode& root, const WrenchBounds& nmpc_b
   flight::ModeParams p;
   const YamlNode r = f.child("reference");
   p.plan.margin = r.in_range("margin", 0.05, 1.0);
+  p.plan.rate_margin = r.in_range("rate_margin", 0.05, 1.0);
   p.plan.min_duration_s = r.in_range("min_duration_s", 0.01, 60.0);
   p.plan.max_duration_s = r.in_range("max_duration_s", p.plan.min_duration_s, 600.0);
   if (!plan_params_valid(p.plan))
@@ -47,7 +48,8 @@ flight::ModeParams parse_flight(const YamlNode& root, const WrenchBounds& nmpc_b
 KeyField flight_keys() {
   using namespace keys;
   return key("flight",
-             mapping({key("reference", mapping({value("margin"), value("min_duration_s"), value("max_duration_s")})),
+             mapping({key("reference", mapping({value("margin"), value("rate_margin"), value("min_duration_s"),
+                                                 value("max_duration_s")})),
                       value("failsafe_min_duration_s"),
                       key("takeoff", mapping({value("height_m"), value("max_height_m"), value("climb_rate_m_s"),
                                               value("accel_m_s2")})),

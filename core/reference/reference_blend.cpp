@@ -121,6 +121,7 @@ const char* plan_status_name(PlanStatus s) noexcept {
 
 bool plan_params_valid(const ReferencePlanParams& pp) noexcept {
   return std::isfinite(pp.margin) && pp.margin > 0.0 && pp.margin <= 1.0 &&
+         std::isfinite(pp.rate_margin) && pp.rate_margin > 0.0 && pp.rate_margin <= 1.0 &&
          std::isfinite(pp.min_duration_s) && std::isfinite(pp.max_duration_s) &&
          pp.min_duration_s > 0.0 && pp.max_duration_s >= pp.min_duration_s &&
          pp.max_duration_s <= std::ldexp(pp.min_duration_s, kPlanMaxDoublings);
@@ -172,7 +173,9 @@ ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, doub
     return plan;  // kBadInput
   const ReferencePoint b0 = base.evaluate(t_s);
   if (!reference_point_valid(b0)) return plan;
-  const WrenchBounds lim = bounds.scaled(pp.margin);
+  WrenchBounds lim = bounds.scaled(pp.margin);
+  lim.fdot_max_B_N_s = pp.rate_margin * bounds.fdot_max_B_N_s;
+  lim.taudot_max_B_Nm_s = pp.rate_margin * bounds.taudot_max_B_Nm_s;
 
   ReferenceBlend cand;
   auto check = [&](double T, BoundUse& worst) noexcept {

@@ -3,6 +3,7 @@
 // takeoff, land). Plain data; the lead's config parser fills them. Suggested config keys
 // (a `flight:` section of config/omav.yaml):
 //   flight.reference.margin              (ReferencePlanParams::margin)
+//   flight.reference.rate_margin         (ReferencePlanParams::rate_margin)
 //   flight.reference.min_duration_s      (ReferencePlanParams::min_duration_s)
 //   flight.reference.max_duration_s      (ReferencePlanParams::max_duration_s)
 //   flight.takeoff.height_m              (TakeoffParams::height_m, `takeoff` without z)
@@ -14,7 +15,11 @@ namespace omav {
 
 /// Duration search of a go-to or a blend (core/reference/reference_blend.hpp).
 struct ReferencePlanParams {
-  double margin{0.8};          // fraction of every NMPC bound (eq. 14-15) a plan may use, (0, 1]
+  double margin{0.8};          // fraction of the NMPC's force and torque bounds (eq. 14) a plan
+                               // may use, (0, 1]
+  double rate_margin{0.8};     // ... of its force-rate and torque-rate bounds (eq. 15), (0, 1]:
+                               // what the plan leaves of them is the feedback's (and what the
+                               // servos' tilt rate allows: the NMPC's rate box is wider)
   double min_duration_s{0.2};  // shortest duration tried (> 0)
   double max_duration_s{20.0}; // longest; nothing feasible up to it: refused (≤ 2^16 · min)
 };

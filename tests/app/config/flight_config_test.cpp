@@ -25,6 +25,7 @@ TEST(FlightConfig, TheShippedValuesReachModeParams) {
   b.f_max_B_N = Vec3(11.0, 12.0, 13.0);
   const flight::ModeParams p = parse_flight(YamlNode::load_file(shipped()), b);
   EXPECT_DOUBLE_EQ(p.plan.margin, 0.8);
+  EXPECT_DOUBLE_EQ(p.plan.rate_margin, 0.3);
   EXPECT_DOUBLE_EQ(p.plan.min_duration_s, 1.0);
   EXPECT_DOUBLE_EQ(p.plan.max_duration_s, 20.0);
   EXPECT_DOUBLE_EQ(p.failsafe_min_duration_s, 2.0);
@@ -56,6 +57,7 @@ void expect_error(const std::string& from, const std::string& to, const std::str
 
 TEST(FlightConfig, OutOfRangeValuesNameTheKeyAndTheRange) {
   expect_error("margin: 0.8", "margin: 1.5", "flight.reference.margin", "0.05");
+  expect_error("rate_margin: 0.3", "rate_margin: 0", "flight.reference.rate_margin", "0.05");
   expect_error("max_duration_s: 20.0", "max_duration_s: 0.1", "flight.reference.max_duration_s", "1");
   expect_error("height_m: 1.0", "height_m: 11.0", "flight.takeoff.height_m", "10");
   expect_error("descent_rate_m_s: 0.3", "descent_rate_m_s: nan", "flight.land.descent_rate_m_s", "finite");
