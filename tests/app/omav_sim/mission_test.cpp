@@ -1,0 +1,694 @@
+// omav_sim --mission in lock-step (issue 12 item 5 and its "done when"): timed operator
+// commands through the flight step's mode machine, from the ground (sim.ground), as
+// app/omav_sim/sim_runner.hpp plays them. Each test writes its mission and trajectory files
+// into a folder of its own under the build tree and reads what happened from SimRun: the
+// events (each command's reply, each mode change) and the log (one row per allocation tick
+// while flying, in mission time, with the flight::Mode in `mode`).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "app/config/nmpc_config.hpp"
+#include "app/config/scenario_config.hpp"
+#include "app/config/sim_config.hpp"
+#include "app/config/vehicle_config.hpp"
+#include "app/ops/command_text.hpp"
+#include "app/ops/mission_file.hpp"
+#include "app/omav_sim/sim_runner.hpp"
+#include "app/trajectory/trajectory_export.hpp"
+#include "app/trajectory/trajectory_file.hpp"
+#include "core/nmpc/reference_bounds.hpp"
+#include "core/reference/harmonic_reference.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace omav::simrun {
+namespace {
+
+namespace fs = std::filesystem;
+using flight::CommandRefusal;
+using flight::Mode;
+using flight::ModeCause;
+using flight::OperatorVerb;
+
+const std::string kConfig = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
+constexpr double kTick_s = 0.005;  // allocation period (200 Hz): one log row, one command per tick
+
+config::YamlNode root() { return config::YamlNode::load_file(kConfig); }
+
+// A fresh folder for one test's files, named after the test.
+std::string test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+  std::replace(name.begin(), name.end(), '/', '_');
+  const fs::path d = fs::path(OMAV_BINARY_DIR) / "mission_test" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string write_file(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream f(path);
+  f << text;
+  return path;
+}
+
+// The issue's new-user step: the built-in figure eight exported as omav_sim --export-trajectory
+// does (all columns, 100 Hz, the scenario's 30 s).
+std::string export_figure8(const std::string& dir) {
+  const config::YamlNode r = root();
+  const config::Scenario sc = config::parse_scenario(r, "figure8");
+  trajectory::ExportOptions eo;
+  eo.duration_s = sc.duration_s;
+  const std::string path = dir + "/fig8.csv";
+  trajectory::export_trajectory_file(*sc.reference, eo, path);
+  return path;
+}
+
+struct HeapCtx {
+  std::size_t start{0}, count{0};
+  int begins{0};
+};
+void heap_hook(bool begin, void* p) {
+  auto* c = static_cast<HeapCtx*>(p);
+  if (begin) {
+    ++c->begins;
+    c->start = test::heap_allocations();
+  } else {
+    c->count = test::heap_allocations() - c->start;
+  }
+}
+
+SimOptions mission_options(const std::string& mission_path) {
+  SimOptions o;
+  o.mission = mission_path;
+  o.controller = "nmpc-ekf";  // the issue's acceptance set: nmpc-ekf, default disturbances
+  return o;
+}
+
+std::vector<MissionEvent> commands(const SimRun& r) {
+  std::vector<MissionEvent> v;
+  for (const auto& e : r.events)
+    if (e.is_command) v.push_back(e);
+  return v;
+}
+std::vector<MissionEvent> mode_changes(const SimRun& r) {
+  std::vector<MissionEvent> v;
+  for (const auto& e : r.events)
+    if (!e.is_command) v.push_back(e);
+  return v;
+}
+const MissionEvent* first_mode(const SimRun& r, Mode m) {
+  for (const auto& e : r.events)
+    if (!e.is_command && e.mode == m) return &e;
+  return nullptr;
+}
+
+double wrap_pi(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+// Position (m) and attitude (deg, per ZYX Euler axis) RMSE of the rows that pass `keep`,
+// against the log's own reference columns (as telemetry::compute_tracking does).
+struct Rmse {
+  Vec3 p_m{Vec3::Zero()}, att_deg{Vec3::Zero()};
+  std::size_t n{0};
+};
+template <class Keep>
+Rmse tracking_rmse(const SimRun& r, Keep keep) {
+  Rmse e;
+  for (const auto& s : r.log.samples()) {
+    if (!keep(s)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const double dp = s.p_W_m(k) - s.p_ref_W_m(k);
+      const double da = wrap_pi(s.euler_rad(k) - s.euler_ref_rad(k)) * 180.0 / M_PI;
+      e.p_m(k) += dp * dp;
+      e.att_deg(k) += da * da;
+    }
+    ++e.n;
+  }
+  if (e.n > 0) {
+    e.p_m = (e.p_m / static_cast<double>(e.n)).cwiseSqrt();
+    e.att_deg = (e.att_deg / static_cast<double>(e.n)).cwiseSqrt();
+  }
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// a. The new user's path: export the figure eight, arm → takeoff → track → land.
+
+TEST(Mission, NewUserFliesTheExportedFigureEightFromTheGroundAndLandsAgain) {
+  const std::string dir = test_dir();
+  const std::string fig8 = export_figure8(dir);
+  const std::string mission =
+      write_file(dir, "fly.mission", "# the issue's example\n0 arm\n1 takeoff 1.0\n6 track fig8.csv\n38 land\n");
+  HeapCtx heap;
+  const config::YamlNode cfg = root();
+  const SimRun run = run_simulation(cfg, mission_options(mission), heap_hook, &heap);
+
+  // Every command accepted, at its time (the first allocation tick at or after it).
+  const std::vector<MissionEvent> cmds = commands(run);
+  ASSERT_EQ(cmds.size(), 4u);
+  const OperatorVerb verbs[] = {OperatorVerb::kArm, OperatorVerb::kTakeoff, OperatorVerb::kTrack, OperatorVerb::kLand};
+  const double times[] = {0.0, 1.0, 6.0, 38.0};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(cmds[i].command.verb, verbs[i]) << i;
+    EXPECT_TRUE(cmds[i].reply.accepted()) << i << ": " << ops::reply_text(cmds[i].reply);
+    EXPECT_NEAR(cmds[i].t_s, times[i], 1e-9) << i;
+  }
+  // The modes, exactly: disarmed → armed → takeoff → hold → track → hold → land → disarmed.
+  const std::vector<MissionEvent> modes = mode_changes(run);
+  const Mode expected[] = {Mode::kArmed, Mode::kTakeoff, Mode::kHold, Mode::kTrack,
+                           Mode::kHold,  Mode::kLand,    Mode::kDisarmed};
+  ASSERT_EQ(modes.size(), 7u);
+  for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(modes[i].mode, expected[i]) << i;
+  EXPECT_EQ(modes[6].cause, ModeCause::kTouchdown);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(modes[i].cause, ModeCause::kNone) << i;
+  // The operator's changes happen at the tick of their command; the automatic ones between.
+  EXPECT_NEAR(modes[0].t_s, 0.0, 1e-9);
+  EXPECT_NEAR(modes[1].t_s, 1.0, 1e-9);
+  EXPECT_GT(modes[2].t_s, 1.0);
+  EXPECT_LT(modes[2].t_s, 6.0);  // the 1 m climb (0.5 m/s, 0.5 m/s²) takes ≥ 3 s
+  EXPECT_NEAR(modes[3].t_s, 6.0, 1e-9);
+  EXPECT_GT(modes[4].t_s, 36.0);  // the 30 s file, then its stop
+  EXPECT_LT(modes[4].t_s, 38.0);
+  EXPECT_NEAR(modes[5].t_s, 38.0, 1e-9);
+  EXPECT_GT(modes[6].t_s, 38.0 + 1.0 / 0.3);  // ≥ 1 m at ≤ 0.3 m/s descent
+  EXPECT_EQ(run.events_dropped, 0u);
+
+  // On the ground at the end, rotors stopped: the last row (the tick before touchdown's
+  // disarm) rests at sim.ground.z_m; the last tick's output source is zero commands.
+  const sim::PlantParams pp = config::parse_sim(cfg, config::parse_vehicle(cfg), true);
+  ASSERT_FALSE(run.log.samples().empty());
+  const auto& last = run.log.samples().back();
+  EXPECT_NEAR(last.p_W_m.z(), pp.ground.z_m, 1e-9);
+  EXPECT_EQ(last.mode, static_cast<std::uint8_t>(Mode::kLand));
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kDisarmed);
+  EXPECT_EQ(run.status.alloc.source, flight::ControlSource::kZero);
+  EXPECT_FALSE(run.status.alloc.flying);
+  EXPECT_EQ(run.log.dropped(), 0u);
+
+  // The heap stays untouched inside the timed loop (commands, plans, trajectory slots, log).
+  EXPECT_EQ(heap.begins, 1);
+  EXPECT_EQ(heap.count, 0u);
+
+  // The track phase tracks like the same file flown by --trajectory (same controller and
+  // disturbances): per axis within 1.5× its RMSE, plus 2 mm / 0.1° for the blend in from the
+  // hover and the stop at the end, which the --trajectory run does not have.
+  SimOptions t = mission_options("");
+  t.mission.clear();
+  t.trajectory = fig8;
+  const SimRun flown = run_simulation(cfg, t);
+  const Rmse ref = tracking_rmse(flown, [](const auto&) { return true; });
+  const Rmse trk = tracking_rmse(run, [](const auto& s) { return s.mode == static_cast<std::uint8_t>(Mode::kTrack); });
+  EXPECT_GT(trk.n, static_cast<std::size_t>(30.0 / kTick_s));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(trk.p_m(k), 1.5 * ref.p_m(k) + 0.002) << k << " trajectory run " << ref.p_m(k);
+    EXPECT_LE(trk.att_deg(k), 1.5 * ref.att_deg(k) + 0.1) << k << " trajectory run " << ref.att_deg(k);
+  }
+  std::printf("track-phase RMSE mission  p [%.4f %.4f %.4f] m  att [%.3f %.3f %.3f] deg\n", trk.p_m(0), trk.p_m(1),
+              trk.p_m(2), trk.att_deg(0), trk.att_deg(1), trk.att_deg(2));
+  std::printf("--trajectory   RMSE       p [%.4f %.4f %.4f] m  att [%.3f %.3f %.3f] deg\n", ref.p_m(0), ref.p_m(1),
+              ref.p_m(2), ref.att_deg(0), ref.att_deg(1), ref.att_deg(2));
+}
+
+// ---------------------------------------------------------------------------------------------
+// b. A go-to from hover to a pose 2 m and 90° of yaw away: every commanded wrench and wrench
+// rate inside the NMPC bounds over the whole run (ground, climb, go-to, hold), the reference
+// ends at the target at rest, and the vehicle settles.
+
+struct BoundsUse {
+  double f{0.0}, tau{0.0}, fdot{0.0}, taudot{0.0};  // max over rows of |value| / bound
+};
+
+// value / bound per component, the worst over the log: the commanded wrench [f_B τ_B] against
+// the box bounds (eq. 15, f_min ≤ f ≤ f_max, |τ| ≤ τ_max) and the wrench rate applied with it
+// (the NMPC's input u, eq. 14) against the rate bounds.
+BoundsUse bounds_use(const SimRun& r, const WrenchBounds& b) {
+  BoundsUse u;
+  for (const auto& s : r.log.samples()) {
+    for (int k = 0; k < 3; ++k) {
+      const double f = s.wrench_cmd(k);
+      u.f = std::max(u.f, f >= 0.0 ? f / b.f_max_B_N(k) : f / b.f_min_B_N(k));
+      u.tau = std::max(u.tau, std::abs(s.wrench_cmd(3 + k)) / b.tau_max_B_Nm(k));
+      u.fdot = std::max(u.fdot, std::abs(s.wrench_rate_cmd(k)) / b.fdot_max_B_N_s(k));
+      u.taudot = std::max(u.taudot, std::abs(s.wrench_rate_cmd(3 + k)) / b.taudot_max_B_Nm_s(k));
+    }
+  }
+  return u;
+}
+
+// The planning bounds the go-to and blend plans are made in: the configured ones, and the
+// configured ones with the lateral force-rate bound lowered to 100 N/s. Why the second: with
+// the default nmpc.bounds.force_rate_max_B_N_s (200 N/s per axis), a plan may ask for a
+// lateral force rate of 0.8 × 200 = 160 N/s, which the tilt servos (3 rad/s) cannot produce at
+// hover thrust (ḟ_lat ≈ α̇ · T ≈ 3 rad/s · 44 N = 132 N/s): the 1.45 s go-to below and the 1 s
+// blend of test d then diverge and the vehicle crashes (defect reported with this test).
+struct PlanBounds {
+  const char* name;
+  const char* override_text;  // "" = the configured bounds
+};
+config::YamlNode root_with(const PlanBounds& b) {
+  config::YamlNode r = root();
+  if (b.override_text[0] != '\0') r.set_override(b.override_text);
+  return r;
+}
+const PlanBounds kPlanBounds[] = {{"ConfiguredBounds", ""},
+                                  {"LateralForceRate100", "nmpc.bounds.force_rate_max_B_N_s=[100.0,100.0,200.0]"}};
+std::string bounds_name(const ::testing::TestParamInfo<PlanBounds>& i) { return i.param.name; }
+void PrintTo(const PlanBounds& b, std::ostream* os) { *os << b.name; }
+
+class MissionGoto : public ::testing::TestWithParam<PlanBounds> {};
+
+TEST_P(MissionGoto, TwoMetresAndAQuarterTurnStayInsideTheBoundsAndSettle) {
+  const std::string dir = test_dir();
+  // Hover 1 m above the ground start (0, 0, 0, yaw 0: config sim.ground); the target is 2 m
+  // along x at the same height, yaw +90°.
+  const double yaw_target = 1.5708;
+  const Vec3 p_target(2.0, 0.0, 1.0);
+  const std::string mission = write_file(dir, "goto.mission", "0 arm\n1 takeoff 1.0\n6 goto 2 0 1 1.5708\n");
+  SimOptions o = mission_options(mission);
+  o.duration_s = 25.0;
+  const config::YamlNode cfg = root_with(GetParam());
+  const SimRun run = run_simulation(cfg, o);
+  const std::vector<MissionEvent> cmds = commands(run);
+  ASSERT_EQ(cmds.size(), 3u);
+  for (const auto& c : cmds) EXPECT_TRUE(c.reply.accepted()) << ops::reply_text(c.reply);
+  std::printf("%s\n", ops::reply_text(cmds[2].reply).c_str());
+  const MissionEvent* go = first_mode(run, Mode::kGoto);
+  ASSERT_NE(go, nullptr);
+  EXPECT_NEAR(go->t_s, 6.0, 1e-9);
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kHold);  // goto → hold at the target
+  EXPECT_EQ(run.status.alloc.reason, flight::FailsafeReason::kNone);
+  EXPECT_EQ(run.status.alloc.pd_ticks, 0u);
+
+  // Inside the NMPC's bounds (config nmpc.bounds, as omav_sim builds them) over the whole run.
+  const config::VehicleConfig vehicle = config::parse_vehicle(cfg);
+  const WrenchBounds b = nmpc::reference_bounds(config::parse_nmpc(cfg, vehicle.limits));
+  const BoundsUse u = bounds_use(run, b);
+  EXPECT_LE(u.f, 1.0 + 1e-9);
+  EXPECT_LE(u.tau, 1.0 + 1e-9);
+  EXPECT_LE(u.fdot, 1.0 + 1e-9);
+  EXPECT_LE(u.taudot, 1.0 + 1e-9);
+  std::printf("bound use over the run: force %.3f torque %.3f force rate %.3f torque rate %.3f\n", u.f, u.tau, u.fdot,
+              u.taudot);
+
+  // The reference ends at the target, at rest: from t_rest on, every row's reference is it.
+  const auto& rows = run.log.samples();
+  ASSERT_FALSE(rows.empty());
+  EXPECT_NEAR(rows.back().t_s, 25.0, 1e-9);
+  auto ref_at_target = [&](const flight::LogSample& s) {
+    return (s.p_ref_W_m - p_target).norm() < 1e-6 && s.v_ref_W_m_s.norm() < 1e-6 &&
+           std::abs(wrap_pi(s.euler_ref_rad(0) - yaw_target)) < 1e-6 && s.w_ref_B_rad_s.norm() < 1e-6 &&
+           std::abs(s.euler_ref_rad(1)) < 1e-6 && std::abs(s.euler_ref_rad(2)) < 1e-6;
+  };
+  // Settled: within 1 cm of the target position and 1° of its yaw (truth), from then on.
+  auto settled = [&](const flight::LogSample& s) {
+    return (s.p_W_m - p_target).norm() < 0.01 && std::abs(wrap_pi(s.euler_rad(0) - yaw_target)) < M_PI / 180.0;
+  };
+  double t_rest = -1.0, t_settled = -1.0;
+  for (auto it = rows.rbegin(); it != rows.rend() && ref_at_target(*it); ++it) t_rest = it->t_s;
+  for (auto it = rows.rbegin(); it != rows.rend() && settled(*it); ++it) t_settled = it->t_s;
+  ASSERT_GT(t_rest, 6.0) << "the reference never came to rest at the target";
+  const MissionEvent* hold = nullptr;
+  for (const auto& e : run.events)
+    if (!e.is_command && e.mode == Mode::kHold && e.t_s > 6.0) hold = &e;
+  ASSERT_NE(hold, nullptr);
+  EXPECT_NEAR(hold->t_s, t_rest, 2.0 * kTick_s) << "goto hands over to hold when its reference is at rest";
+  ASSERT_GT(t_settled, 6.0) << "never settled within 1 cm and 1 deg of the target";
+  // Measured (nmpc-ekf, default disturbances, the config's seed), LateralForceRate100: the
+  // go-to's reference lasts 1.73 s (at rest at t = 7.73 s); the vehicle stays inside 1 cm / 1°
+  // from t = 7.83 s on, 0.10 s after the reference's end (1.83 s after the command).
+  // ConfiguredBounds: a 1.45 s plan; the vehicle diverges at t ≈ 7 s and hits the ground.
+  const double settle_s = t_settled - t_rest;
+  std::printf("goto reference %.3f s; settled (1 cm, 1 deg) %.3f s after its end (t = %.3f s)\n", t_rest - 6.0,
+              settle_s, t_settled);
+  EXPECT_LE(settle_s, 0.5);
+}
+INSTANTIATE_TEST_SUITE_P(PlanBounds, MissionGoto, ::testing::ValuesIn(kPlanBounds), bounds_name);
+
+// ---------------------------------------------------------------------------------------------
+// c. Every refusal through a mission: the reply names the reason (ops::reply_text) and the
+// mode is unchanged.
+
+// "refused: REASON: ..." with REASON the stable name (docs/operator-protocol.md).
+void expect_refused(const MissionEvent& e, const char* reason, const std::string& detail_part = "") {
+  const std::string text = ops::reply_text(e.reply);
+  EXPECT_FALSE(e.reply.accepted()) << "line " << e.line << ": " << ops::command_text(e.command) << " -> " << text;
+  EXPECT_EQ(text.rfind(std::string("refused: ") + reason + ": ", 0), 0u)
+      << "line " << e.line << ": " << ops::command_text(e.command) << " -> " << text;
+  if (!detail_part.empty()) {
+    EXPECT_NE(text.find(detail_part), std::string::npos) << "line " << e.line << ": " << text << " lacks '" << detail_part
+                                                         << "'";
+  }
+}
+void expect_accepted(const MissionEvent& e) {
+  EXPECT_TRUE(e.reply.accepted()) << "line " << e.line << ": " << ops::command_text(e.command) << " -> "
+                                  << ops::reply_text(e.reply);
+}
+
+TEST(Mission, CommandsInvalidInTheModeAreRefusedWithTheirReason) {
+  const std::string dir = test_dir();
+  export_figure8(dir);
+  const std::string mission = write_file(dir, "refusals.mission",
+                                         "0 takeoff\n"          // 1  before arm
+                                         "0 land\n"             // 2  on the ground, disarmed
+                                         "0 goto 1 0 1\n"       // 3
+                                         "0 track fig8.csv\n"   // 4
+                                         "0 hold\n"             // 5
+                                         "0 disarm\n"           // 6  already disarmed
+                                         "0.5 arm\n"            // 7  accepted
+                                         "0.5 arm\n"            // 8  twice
+                                         "0.5 land\n"           // 9  on the ground, armed
+                                         "0.5 goto 1 0 1\n"     // 10
+                                         "0.5 track fig8.csv\n" // 11
+                                         "0.5 hold\n"           // 12
+                                         "1 takeoff 10.5\n"     // 13 above flight.takeoff.max_height_m 10
+                                         "1 takeoff 1.0\n"      // 14 accepted
+                                         "6 disarm\n"           // 15 in flight (hold)
+                                         "6 arm\n"              // 16 in flight
+                                         "6 takeoff 1.0\n"      // 17 already flying
+                                         "6.5 land\n"           // 18 accepted
+                                         "7 land\n"             // 19 already landing
+                                         "7 disarm\n");         // 20 in flight (land)
+  SimOptions o = mission_options(mission);
+  o.duration_s = 7.5;
+  const SimRun run = run_simulation(root(), o);
+  const std::vector<MissionEvent> c = commands(run);
+  ASSERT_EQ(c.size(), 20u);
+  for (std::size_t i = 0; i < c.size(); ++i) EXPECT_EQ(c[i].line, static_cast<int>(i + 1));
+  expect_refused(c[0], "invalid_in_mode", "arm first");
+  for (int i : {1, 2, 3, 4}) expect_refused(c[static_cast<std::size_t>(i)], "invalid_in_mode", "mode disarmed");
+  expect_refused(c[5], "invalid_in_mode", "already disarmed");
+  expect_accepted(c[6]);
+  expect_refused(c[7], "invalid_in_mode", "already armed");
+  for (int i : {8, 9, 10, 11}) expect_refused(c[static_cast<std::size_t>(i)], "invalid_in_mode", "take off first");
+  expect_refused(c[12], "bad_argument", "flight.takeoff.max_height_m");
+  expect_accepted(c[13]);
+  expect_refused(c[14], "invalid_in_mode", "mode hold");
+  expect_refused(c[15], "invalid_in_mode", "already armed");
+  expect_refused(c[16], "invalid_in_mode", "already flying");
+  expect_accepted(c[17]);
+  expect_refused(c[18], "invalid_in_mode", "already landing");
+  expect_refused(c[19], "invalid_in_mode", "mode land");
+  // No refused command changed the mode: armed, takeoff, hold, land, each at an accepted
+  // command or the top of the climb.
+  const std::vector<MissionEvent> m = mode_changes(run);
+  ASSERT_EQ(m.size(), 4u);
+  EXPECT_EQ(m[0].mode, Mode::kArmed);
+  EXPECT_NEAR(m[0].t_s, c[6].t_s, 1e-9);
+  EXPECT_EQ(m[1].mode, Mode::kTakeoff);
+  EXPECT_NEAR(m[1].t_s, c[13].t_s, 1e-9);
+  EXPECT_EQ(m[2].mode, Mode::kHold);
+  EXPECT_EQ(m[3].mode, Mode::kLand);
+  EXPECT_NEAR(m[3].t_s, c[17].t_s, 1e-9);
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kLand);
+  EXPECT_EQ(run.status.alloc.commands_accepted, 3u);
+  EXPECT_EQ(run.status.alloc.commands_refused, 17u);
+  // Commands of equal time go one per tick, in file order.
+  EXPECT_NEAR(c[4].t_s - c[0].t_s, 4 * kTick_s, 1e-9);
+}
+
+TEST(Mission, AGotoBeyondWhatTheLongestPlanAllowsIsRefusedAsInfeasible) {
+  // With flight.reference.max_duration_s = 2 s, 20 m needs a peak acceleration the bounds ×
+  // margin do not allow (a rest-to-rest move of d in T needs ~ 5.8 d / T² = 29 m/s²); with
+  // the default 20 s the same command is accepted (so it is the duration search that refuses).
+  const std::string dir = test_dir();
+  const std::string mission = write_file(dir, "far.mission", "0 arm\n1 takeoff 1.0\n6 goto 20 0 1\n");
+  for (const bool short_plans : {true, false}) {
+    config::YamlNode cfg = root();
+    if (short_plans) cfg.set_override("flight.reference.max_duration_s=2.0");
+    SimOptions o = mission_options(mission);
+    o.duration_s = 6.5;
+    const SimRun run = run_simulation(cfg, o);
+    const std::vector<MissionEvent> c = commands(run);
+    ASSERT_EQ(c.size(), 3u);
+    expect_accepted(c[0]);
+    expect_accepted(c[1]);
+    if (short_plans) {
+      expect_refused(c[2], "infeasible", "goto");
+      EXPECT_EQ(run.status.alloc.flight_mode, Mode::kHold);
+    } else {
+      expect_accepted(c[2]);
+      EXPECT_EQ(run.status.alloc.flight_mode, Mode::kGoto);
+    }
+  }
+}
+
+// kill from every mode: accepted, disarmed at its tick, zero rotor commands from that tick on
+// (the run ends at the kill's tick: the last status is that tick's; the log, which has rows
+// only while flying, ends the tick before).
+struct KillCase {
+  const char* name;
+  Mode before;
+  const char* mission;  // ends with the kill at t_kill
+  double t_kill;
+};
+
+void PrintTo(const KillCase& k, std::ostream* os) { *os << k.name; }
+
+class MissionKill : public ::testing::TestWithParam<KillCase> {};
+
+TEST_P(MissionKill, KillIsAcceptedAndZeroesTheRotorsAtOnce) {
+  const KillCase& k = GetParam();
+  const std::string dir = test_dir();
+  export_figure8(dir);
+  const std::string mission = write_file(dir, "kill.mission", k.mission);
+  SimOptions o = mission_options(mission);
+  o.duration_s = k.t_kill;
+  const SimRun run = run_simulation(root(), o);
+  const std::vector<MissionEvent> c = commands(run);
+  ASSERT_FALSE(c.empty());
+  for (const auto& e : c) expect_accepted(e);
+  const MissionEvent& kill = c.back();
+  ASSERT_EQ(kill.command.verb, OperatorVerb::kKill);
+  EXPECT_NEAR(kill.t_s, k.t_kill, 1e-9);
+  // The mode just before the kill.
+  Mode before = Mode::kDisarmed;
+  for (const auto& e : mode_changes(run))
+    if (e.t_s < k.t_kill - 1e-9) before = e.mode;
+  EXPECT_EQ(before, k.before);
+  const std::vector<MissionEvent> m = mode_changes(run);
+  if (k.before != Mode::kDisarmed) {
+    ASSERT_FALSE(m.empty());
+    EXPECT_EQ(m.back().mode, Mode::kDisarmed);
+    EXPECT_EQ(m.back().cause, ModeCause::kKill);
+    EXPECT_NEAR(m.back().t_s, k.t_kill, 1e-9);
+  } else {
+    EXPECT_TRUE(m.empty());
+  }
+  // The kill's own tick output zero commands (AllocationTask: rotors 0, not armed).
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kDisarmed);
+  EXPECT_EQ(run.status.alloc.source, flight::ControlSource::kZero);
+  EXPECT_FALSE(run.status.alloc.flying);
+  if (k.before != Mode::kDisarmed && k.before != Mode::kArmed) {
+    ASSERT_FALSE(run.log.samples().empty());
+    const auto& last = run.log.samples().back();
+    EXPECT_NEAR(last.t_s, k.t_kill - kTick_s, 1e-9) << "flying ended at the kill's tick";
+    EXPECT_EQ(last.mode, static_cast<std::uint8_t>(k.before));
+    double w = 0.0;
+    for (double x : last.rotor_speed_rad_s) w = std::max(w, x);
+    EXPECT_GT(w, 100.0) << "the rotors were running the tick before";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryMode, MissionKill,
+    ::testing::Values(KillCase{"disarmed", Mode::kDisarmed, "0.5 kill\n", 0.5},
+                      KillCase{"armed", Mode::kArmed, "0 arm\n0.5 kill\n", 0.5},
+                      KillCase{"takeoff", Mode::kTakeoff, "0 arm\n1 takeoff 1.0\n2 kill\n", 2.0},
+                      KillCase{"hold", Mode::kHold, "0 arm\n1 takeoff 1.0\n6 kill\n", 6.0},
+                      KillCase{"goto", Mode::kGoto, "0 arm\n1 takeoff 1.0\n6 goto 1 0 1\n6.5 kill\n", 6.5},
+                      KillCase{"track", Mode::kTrack, "0 arm\n1 takeoff 1.0\n6 track fig8.csv\n8 kill\n", 8.0},
+                      KillCase{"land", Mode::kLand, "0 arm\n1 takeoff 1.0\n6 land\n7 kill\n", 7.0}),
+    [](const ::testing::TestParamInfo<KillCase>& i) { return std::string(i.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// d. A trajectory replaced mid-flight leaves no jump in the reference position, velocity or
+// feed-forward wrench.
+
+// Per-tick changes of the logged reference: position, velocity, and the finite-difference
+// acceleration a ≈ Δv/Δt and angular acceleration ω̇ ≈ Δω/Δt. The feed-forward wrench
+// (core/reference/wrench_demand.hpp: f_B = m Rᵀ(a − g), τ_B = J ω̇ + ω × Jω) is a continuous
+// function of (q, ω, a, ω̇): no jump in those, no jump in it.
+struct RefSteps {
+  double p{0.0}, v{0.0}, a{0.0}, w{0.0}, wdot{0.0}, att{0.0};
+};
+RefSteps ref_step(const std::vector<flight::LogSample>& r, std::size_t i) {
+  // Needs i ≥ 2 (two differences for the accelerations).
+  auto acc = [&](std::size_t j) { return Vec3((r[j].v_ref_W_m_s - r[j - 1].v_ref_W_m_s) / kTick_s); };
+  auto wdot = [&](std::size_t j) { return Vec3((r[j].w_ref_B_rad_s - r[j - 1].w_ref_B_rad_s) / kTick_s); };
+  RefSteps d;
+  d.p = (r[i].p_ref_W_m - r[i - 1].p_ref_W_m).norm();
+  d.v = (r[i].v_ref_W_m_s - r[i - 1].v_ref_W_m_s).norm();
+  d.a = (acc(i) - acc(i - 1)).norm();
+  d.w = (r[i].w_ref_B_rad_s - r[i - 1].w_ref_B_rad_s).norm();
+  d.wdot = (wdot(i) - wdot(i - 1)).norm();
+  Vec3 de;
+  for (int k = 0; k < 3; ++k) de(k) = wrap_pi(r[i].euler_ref_rad(k) - r[i - 1].euler_ref_rad(k));
+  d.att = de.norm();
+  return d;
+}
+
+class MissionSwitch : public ::testing::TestWithParam<PlanBounds> {};
+
+TEST_P(MissionSwitch, ReplacingTheTrackedTrajectoryMidFlightIsContinuousAndFlown) {
+  const std::string dir = test_dir();
+  export_figure8(dir);
+  // B: another figure (a slower, larger ellipse with its own attitude motion), starting at
+  // the hover point like every exported scenario.
+  HarmonicReferenceParams hp;
+  hp.ramp_s = 2.0;
+  hp.position_m[0] = {0.0, 1.5, 12.0};
+  hp.position_m[1] = {0.0, 1.0, 8.0};
+  hp.position_m[2] = {1.0, 0.0, 10.0};
+  hp.euler_rad[0] = {0.0, -0.4, 12.0};
+  hp.euler_rad[1] = {0.0, 0.1, 6.0};
+  hp.euler_rad[2] = {0.0, -0.15, 6.0};
+  trajectory::ExportOptions eo;
+  eo.duration_s = 20.0;
+  trajectory::export_trajectory_file(HarmonicReference(hp), eo, dir + "/ellipse.csv");
+  // A starts at 6 s (after its ramp, from 9 s, at full speed); B replaces it at 13 s.
+  const double t_switch = 13.0;
+  const std::string mission =
+      write_file(dir, "switch.mission", "0 arm\n1 takeoff 1.0\n6 track fig8.csv\n13 track ellipse.csv\n");
+  SimOptions o = mission_options(mission);
+  o.duration_s = 16.0;
+  const SimRun run = run_simulation(root_with(GetParam()), o);
+  const std::vector<MissionEvent> c = commands(run);
+  ASSERT_EQ(c.size(), 4u);
+  for (const auto& e : c) expect_accepted(e);
+  EXPECT_NEAR(c[3].t_s, t_switch, 1e-9);
+
+  const auto& r = run.log.samples();
+  std::size_t i_sw = 0;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (std::abs(r[i].t_s - t_switch) < 1e-9) i_sw = i;
+  ASSERT_GT(i_sw, 200u);
+  ASSERT_LT(i_sw + 200, r.size());
+  // A is moving at the switch (else the test would prove nothing).
+  EXPECT_GT(r[i_sw - 1].v_ref_W_m_s.norm(), 0.2);
+  EXPECT_GT(r[i_sw - 1].w_ref_B_rad_s.norm(), 0.1);
+  // And B's reference goes elsewhere: 2 s later the reference is far from where A would be.
+  // The criterion: each per-tick change across the switch (rows i_sw−1 → i_sw, where the new
+  // reference is first evaluated, and the two ticks after, where the finite differences see
+  // it) is at most 1.5× the largest per-tick change over the 0.5 s before and the 0.5 s after
+  // them (a jump is an outlier among its neighbours; a smooth reference changes alike from
+  // one tick to the next). Floors: 1e-9 (m, m/s, m/s², rad/s, rad/s²) for the at-rest axes.
+  RefSteps sw, near;
+  for (std::size_t i = i_sw; i <= i_sw + 2; ++i) {
+    const RefSteps d = ref_step(r, i);
+    sw.p = std::max(sw.p, d.p);
+    sw.v = std::max(sw.v, d.v);
+    sw.a = std::max(sw.a, d.a);
+    sw.w = std::max(sw.w, d.w);
+    sw.wdot = std::max(sw.wdot, d.wdot);
+    sw.att = std::max(sw.att, d.att);
+  }
+  const std::size_t half = static_cast<std::size_t>(0.5 / kTick_s);
+  for (std::size_t i = i_sw - half; i <= i_sw + 2 + half; ++i) {
+    if (i >= i_sw && i <= i_sw + 2) continue;
+    const RefSteps d = ref_step(r, i);
+    near.p = std::max(near.p, d.p);
+    near.v = std::max(near.v, d.v);
+    near.a = std::max(near.a, d.a);
+    near.w = std::max(near.w, d.w);
+    near.wdot = std::max(near.wdot, d.wdot);
+    near.att = std::max(near.att, d.att);
+  }
+  std::printf("per-tick change at the switch / max nearby: p %.3g/%.3g v %.3g/%.3g a %.3g/%.3g att %.3g/%.3g "
+              "w %.3g/%.3g wdot %.3g/%.3g\n",
+              sw.p, near.p, sw.v, near.v, sw.a, near.a, sw.att, near.att, sw.w, near.w, sw.wdot, near.wdot);
+  EXPECT_LE(sw.p, 1.5 * near.p + 1e-9);
+  EXPECT_LE(sw.v, 1.5 * near.v + 1e-9);
+  EXPECT_LE(sw.a, 1.5 * near.a + 1e-9);
+  EXPECT_LE(sw.att, 1.5 * near.att + 1e-9);
+  EXPECT_LE(sw.w, 1.5 * near.w + 1e-9);
+  EXPECT_LE(sw.wdot, 1.5 * near.wdot + 1e-9);
+  // The commanded wrench likewise: its change at the switch within 1.5× its changes nearby.
+  auto dw = [&](std::size_t i) { return (r[i].wrench_cmd - r[i - 1].wrench_cmd).norm(); };
+  double w_sw = 0.0, w_near = 0.0;
+  for (std::size_t i = i_sw; i <= i_sw + 2; ++i) w_sw = std::max(w_sw, dw(i));
+  for (std::size_t i = i_sw - half; i <= i_sw + 2 + half; ++i)
+    if (i < i_sw || i > i_sw + 2) w_near = std::max(w_near, dw(i));
+  EXPECT_LE(w_sw, 1.5 * w_near + 1e-9) << "wrench step at the switch " << w_sw << " N, nearby " << w_near;
+
+  // And B is flown: still tracking at the end, no failsafe, within 3 cm / 3° of the reference
+  // from the switch on (the blend included). ConfiguredBounds: the 1 s blend diverges (the
+  // nmpc failsafe at 15.9 s, the vehicle on the ground; see PlanBounds).
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kTrack);
+  EXPECT_EQ(run.status.alloc.reason, flight::FailsafeReason::kNone);
+  double p_max = 0.0, att_max_deg = 0.0;
+  for (std::size_t i = i_sw; i < r.size(); ++i) {
+    p_max = std::max(p_max, (r[i].p_W_m - r[i].p_ref_W_m).norm());
+    for (int k = 0; k < 3; ++k)
+      att_max_deg = std::max(att_max_deg, std::abs(wrap_pi(r[i].euler_rad(k) - r[i].euler_ref_rad(k))) * 180.0 / M_PI);
+  }
+  std::printf("after the switch: max position error %.4f m, max attitude error %.3f deg\n", p_max, att_max_deg);
+  EXPECT_LT(p_max, 0.03);
+  EXPECT_LT(att_max_deg, 3.0);
+}
+INSTANTIATE_TEST_SUITE_P(PlanBounds, MissionSwitch, ::testing::ValuesIn(kPlanBounds), bounds_name);
+
+// ---------------------------------------------------------------------------------------------
+// e. A mission's trajectory files are loaded and checked before the run: a malformed or
+// infeasible file fails with the file's own error (file:line: reason), a missing one with the
+// mission's (mission:line), and nothing flies (the timed loop never starts).
+
+void expect_fails_before_flight(const std::string& mission, const std::string& expected_prefix,
+                                const std::string& expected_reason, bool trajectory_error) {
+  HeapCtx hook;
+  try {
+    run_simulation(root(), mission_options(mission), heap_hook, &hook);
+    ADD_FAILURE() << mission << " was flown";
+  } catch (const trajectory::TrajectoryFileError& e) {
+    EXPECT_TRUE(trajectory_error) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(expected_prefix, 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find(expected_reason), std::string::npos) << e.what();
+  } catch (const ops::MissionError& e) {
+    EXPECT_FALSE(trajectory_error) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(expected_prefix, 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find(expected_reason), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(hook.begins, 0) << "the run started";
+}
+
+TEST(Mission, AMalformedTrackFileFailsAtLoadWithTheFilesError) {
+  const std::string dir = test_dir();
+  // Line 3 has a non-number.
+  const std::string bad = write_file(dir, "bad.csv",
+                                     "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n"
+                                     "0,0,0,1,1,0,0,0\n"
+                                     "0.1,0,zero,1,1,0,0,0\n"
+                                     "0.2,0,0,1,1,0,0,0\n");
+  const std::string mission = write_file(dir, "m.mission", "0 arm\n1 takeoff 1.0\n6 track bad.csv\n");
+  expect_fails_before_flight(mission, bad + ":3: ", "'zero' is not a number", true);
+}
+
+TEST(Mission, AnInfeasibleTrackFileFailsAtLoadWithWhereAndByHowMuch) {
+  const std::string dir = test_dir();
+  // x = 1.5 sin(2π t / 1 s): |a| up to 1.5 (2π)² = 59 m/s², m a ≈ 266 N, beyond any force bound.
+  std::string text = "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n";
+  for (int i = 0; i <= 300; ++i) {
+    const double t = 0.01 * i;
+    char row[128];
+    std::snprintf(row, sizeof row, "%.2f,%.9f,0,1,1,0,0,0\n", t, 1.5 * std::sin(2.0 * M_PI * t));
+    text += row;
+  }
+  const std::string fast = write_file(dir, "fast.csv", text);
+  const std::string mission = write_file(dir, "m.mission", "0 arm\n1 takeoff 1.0\n6 track fast.csv\n");
+  expect_fails_before_flight(mission, fast + ":", "dynamically infeasible", true);
+  expect_fails_before_flight(mission, fast + ":", "nmpc.bounds.", true);
+}
+
+TEST(Mission, AMissingTrackFileIsRefusedAtLoadNamingTheMissionLine) {
+  const std::string dir = test_dir();
+  const std::string mission = write_file(dir, "m.mission", "0 arm\n1 takeoff 1.0\n\n6 track nowhere.csv\n");
+  expect_fails_before_flight(mission, mission + ":4: ", "no such file", false);
+}
+
+}  // namespace
+}  // namespace omav::simrun
