@@ -243,7 +243,7 @@ CommandRefusal ModeMachine::handle(const OperatorCommand& op, const ModeInputs& 
       const double h = std::isnan(op.takeoff_height_m) ? p_.takeoff.height_m : op.takeoff_height_m;
       if (!std::isfinite(h) || !(h > 0.0) || h > p_.max_takeoff_height_m) {
         t.add("takeoff height ").add(h, 3).add(" m outside (0, ").add(p_.max_takeoff_height_m, 2)
-            .add("] m (flight.max_takeoff_height_m)");
+            .add("] m (flight.takeoff.max_height_m)");
         return CommandRefusal::kBadArgument;
       }
       if (in.x == nullptr || !in.state_usable) {
