@@ -195,9 +195,10 @@ TEST(Mission, NewUserFliesTheExportedFigureEightFromTheGroundAndLandsAgain) {
   EXPECT_EQ(heap.begins, 1);
   EXPECT_EQ(heap.count, 0u);
 
-  // The track phase tracks like the same file flown by --trajectory (same controller and
-  // disturbances): per axis within 1.5× its RMSE, plus 2 mm / 0.1° for the blend in from the
-  // hover and the stop at the end, which the --trajectory run does not have.
+  // The track phase (mode track: the 1 s blend in from the hover, the file, the 1 s stop)
+  // tracks like the same file flown by --trajectory (same controller and disturbances): per
+  // axis within 1.5× its RMSE. Measured: mission p [2.7 2.3 1.0] mm, att [0.041 0.042 0.044]°;
+  // --trajectory p [2.8 2.5 1.4] mm, att [0.071 0.042 0.043]°.
   SimOptions t = mission_options("");
   t.mission.clear();
   t.trajectory = fig8;
@@ -206,8 +207,8 @@ TEST(Mission, NewUserFliesTheExportedFigureEightFromTheGroundAndLandsAgain) {
   const Rmse trk = tracking_rmse(run, [](const auto& s) { return s.mode == static_cast<std::uint8_t>(Mode::kTrack); });
   EXPECT_GT(trk.n, static_cast<std::size_t>(30.0 / kTick_s));
   for (int k = 0; k < 3; ++k) {
-    EXPECT_LE(trk.p_m(k), 1.5 * ref.p_m(k) + 0.002) << k << " trajectory run " << ref.p_m(k);
-    EXPECT_LE(trk.att_deg(k), 1.5 * ref.att_deg(k) + 0.1) << k << " trajectory run " << ref.att_deg(k);
+    EXPECT_LE(trk.p_m(k), 1.5 * ref.p_m(k)) << k << " trajectory run " << ref.p_m(k);
+    EXPECT_LE(trk.att_deg(k), 1.5 * ref.att_deg(k)) << k << " trajectory run " << ref.att_deg(k);
   }
   std::printf("track-phase RMSE mission  p [%.4f %.4f %.4f] m  att [%.3f %.3f %.3f] deg\n", trk.p_m(0), trk.p_m(1),
               trk.p_m(2), trk.att_deg(0), trk.att_deg(1), trk.att_deg(2));
@@ -632,6 +633,105 @@ TEST_P(MissionSwitch, ReplacingTheTrackedTrajectoryMidFlightIsContinuousAndFlown
   EXPECT_LT(att_max_deg, 3.0);
 }
 INSTANTIATE_TEST_SUITE_P(PlanBounds, MissionSwitch, ::testing::ValuesIn(kPlanBounds), bounds_name);
+
+// ---------------------------------------------------------------------------------------------
+// The operator's hold and land from each flying mode: accepted at the command's tick, the
+// reference continuous there (the criterion of the switch test above), and the flight ends
+// as the mode says: hold at rest on a fixed pose, tracked within 2 cm / 1°; land in a
+// touchdown on the ground.
+struct TransitionCase {
+  const char* name;
+  const char* tail;   // after "0 arm / 1 takeoff 1.0"
+  double t_cmd;       // the hold / land command's time
+  Mode from, to;      // the mode before it, the mode it gives
+};
+void PrintTo(const TransitionCase& c, std::ostream* os) { *os << c.name; }
+
+class MissionTransition : public ::testing::TestWithParam<TransitionCase> {};
+
+TEST_P(MissionTransition, HoldAndLandFromAFlyingModeAreContinuousAndEndAsTheModeSays) {
+  const TransitionCase& k = GetParam();
+  const std::string dir = test_dir();
+  export_figure8(dir);
+  const std::string mission = write_file(dir, "t.mission", std::string("0 arm\n1 takeoff 1.0\n") + k.tail);
+  SimOptions o = mission_options(mission);
+  o.duration_s = k.t_cmd + 10.0;
+  const config::YamlNode cfg = root();
+  const SimRun run = run_simulation(cfg, o);
+  const std::vector<MissionEvent> c = commands(run);
+  ASSERT_FALSE(c.empty());
+  for (const auto& e : c) expect_accepted(e);
+  EXPECT_NEAR(c.back().t_s, k.t_cmd, 1e-9);
+  Mode before = Mode::kDisarmed;
+  const MissionEvent* change = nullptr;
+  for (const auto& e : run.events) {
+    if (e.is_command) continue;
+    if (e.t_s < k.t_cmd - 1e-9) before = e.mode;
+    else if (change == nullptr) change = &e;
+  }
+  EXPECT_EQ(before, k.from);
+  ASSERT_NE(change, nullptr);
+  EXPECT_EQ(change->mode, k.to);
+  EXPECT_NEAR(change->t_s, k.t_cmd, 1e-9);
+  EXPECT_EQ(run.status.alloc.reason, flight::FailsafeReason::kNone);
+
+  const auto& r = run.log.samples();
+  std::size_t i_sw = 0;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (std::abs(r[i].t_s - k.t_cmd) < 1e-9) i_sw = i;
+  ASSERT_GT(i_sw, 100u);
+  ASSERT_LT(i_sw + 100, r.size());
+  RefSteps sw, near;
+  auto keep_max = [](RefSteps& m, const RefSteps& d) {
+    m.p = std::max(m.p, d.p);
+    m.v = std::max(m.v, d.v);
+    m.a = std::max(m.a, d.a);
+    m.w = std::max(m.w, d.w);
+    m.wdot = std::max(m.wdot, d.wdot);
+    m.att = std::max(m.att, d.att);
+  };
+  const std::size_t half = static_cast<std::size_t>(0.5 / kTick_s);
+  for (std::size_t i = i_sw - half; i <= i_sw + 2 + half; ++i) keep_max(i >= i_sw && i <= i_sw + 2 ? sw : near, ref_step(r, i));
+  EXPECT_LE(sw.p, 1.5 * near.p + 1e-9);
+  EXPECT_LE(sw.v, 1.5 * near.v + 1e-9);
+  EXPECT_LE(sw.a, 1.5 * near.a + 1e-9);
+  EXPECT_LE(sw.att, 1.5 * near.att + 1e-9);
+  EXPECT_LE(sw.w, 1.5 * near.w + 1e-9);
+  EXPECT_LE(sw.wdot, 1.5 * near.wdot + 1e-9);
+
+  if (k.to == Mode::kHold) {
+    // Over the last 2 s: the reference a fixed pose at rest, the vehicle on it.
+    EXPECT_EQ(run.status.alloc.flight_mode, Mode::kHold);
+    const auto& last = r.back();
+    EXPECT_NEAR(last.t_s, k.t_cmd + 10.0, 1e-9);
+    for (std::size_t i = r.size() - static_cast<std::size_t>(2.0 / kTick_s); i < r.size(); ++i) {
+      ASSERT_LT((r[i].p_ref_W_m - last.p_ref_W_m).norm(), 1e-9) << r[i].t_s;
+      ASSERT_LT(r[i].v_ref_W_m_s.norm(), 1e-9) << r[i].t_s;
+      ASSERT_LT(r[i].w_ref_B_rad_s.norm(), 1e-9) << r[i].t_s;
+      ASSERT_LT((r[i].p_W_m - r[i].p_ref_W_m).norm(), 0.02) << r[i].t_s;
+      for (int a = 0; a < 3; ++a)
+        ASSERT_LT(std::abs(wrap_pi(r[i].euler_rad(a) - r[i].euler_ref_rad(a))), M_PI / 180.0) << r[i].t_s;
+    }
+    EXPECT_GT(last.p_W_m.z(), 0.05) << "airborne";
+  } else {
+    const sim::PlantParams pp = config::parse_sim(cfg, config::parse_vehicle(cfg), true);
+    const std::vector<MissionEvent> m = mode_changes(run);
+    EXPECT_EQ(m.back().mode, Mode::kDisarmed);
+    EXPECT_EQ(m.back().cause, ModeCause::kTouchdown);
+    EXPECT_NEAR(r.back().p_W_m.z(), pp.ground.z_m, 1e-9);
+    EXPECT_EQ(run.status.alloc.source, flight::ControlSource::kZero);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    FlyingModes, MissionTransition,
+    ::testing::Values(TransitionCase{"HoldFromTakeoff", "2 hold\n", 2.0, Mode::kTakeoff, Mode::kHold},
+                      TransitionCase{"HoldFromGoto", "6 goto 0.2 0.1 1.1\n6.5 hold\n", 6.5, Mode::kGoto, Mode::kHold},
+                      TransitionCase{"HoldFromTrack", "6 track fig8.csv\n12 hold\n", 12.0, Mode::kTrack, Mode::kHold},
+                      TransitionCase{"HoldFromLand", "6 land\n7 hold\n", 7.0, Mode::kLand, Mode::kHold},
+                      TransitionCase{"LandFromTakeoff", "2.5 land\n", 2.5, Mode::kTakeoff, Mode::kLand},
+                      TransitionCase{"LandFromTrack", "6 track fig8.csv\n12 land\n", 12.0, Mode::kTrack, Mode::kLand}),
+    [](const ::testing::TestParamInfo<TransitionCase>& i) { return std::string(i.param.name); });
 
 // ---------------------------------------------------------------------------------------------
 // e. A mission's trajectory files are loaded and checked before the run: a malformed or
