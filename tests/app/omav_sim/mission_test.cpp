@@ -223,6 +223,7 @@ TEST(Mission, NewUserFliesTheExportedFigureEightFromTheGroundAndLandsAgain) {
 
 struct BoundsUse {
   double f{0.0}, tau{0.0}, fdot{0.0}, taudot{0.0};  // max over rows of |value| / bound
+  double fdot_fd{0.0}, taudot_fd{0.0};              // the same for Δw/Δt between rows
 };
 
 // value / bound per component, the worst over the log: the commanded wrench [f_B τ_B] against
@@ -237,6 +238,17 @@ BoundsUse bounds_use(const SimRun& r, const WrenchBounds& b) {
       u.tau = std::max(u.tau, std::abs(s.wrench_cmd(3 + k)) / b.tau_max_B_Nm(k));
       u.fdot = std::max(u.fdot, std::abs(s.wrench_rate_cmd(k)) / b.fdot_max_B_N_s(k));
       u.taudot = std::max(u.taudot, std::abs(s.wrench_rate_cmd(3 + k)) / b.taudot_max_B_Nm_s(k));
+    }
+  }
+  // The rate the commanded wrench actually changes at, tick to tick (what the actuators see).
+  const auto& rows = r.log.samples();
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const double dt = rows[i].t_s - rows[i - 1].t_s;
+    if (std::abs(dt - kTick_s) > 1e-9) continue;  // a gap (not flying between)
+    const Vec6 rate = (rows[i].wrench_cmd - rows[i - 1].wrench_cmd) / dt;
+    for (int k = 0; k < 3; ++k) {
+      u.fdot_fd = std::max(u.fdot_fd, std::abs(rate(k)) / b.fdot_max_B_N_s(k));
+      u.taudot_fd = std::max(u.taudot_fd, std::abs(rate(3 + k)) / b.taudot_max_B_Nm_s(k));
     }
   }
   return u;
@@ -294,8 +306,11 @@ TEST_P(MissionGoto, TwoMetresAndAQuarterTurnStayInsideTheBoundsAndSettle) {
   EXPECT_LE(u.tau, 1.0 + 1e-9);
   EXPECT_LE(u.fdot, 1.0 + 1e-9);
   EXPECT_LE(u.taudot, 1.0 + 1e-9);
-  std::printf("bound use over the run: force %.3f torque %.3f force rate %.3f torque rate %.3f\n", u.f, u.tau, u.fdot,
-              u.taudot);
+  EXPECT_LE(u.fdot_fd, 1.0 + 1e-6);
+  EXPECT_LE(u.taudot_fd, 1.0 + 1e-6);
+  std::printf("bound use over the run: force %.3f torque %.3f force rate %.3f (tick to tick %.3f) torque rate %.3f "
+              "(%.3f)\n",
+              u.f, u.tau, u.fdot, u.fdot_fd, u.taudot, u.taudot_fd);
 
   // The reference ends at the target, at rest: from t_rest on, every row's reference is it.
   const auto& rows = run.log.samples();
@@ -323,7 +338,10 @@ TEST_P(MissionGoto, TwoMetresAndAQuarterTurnStayInsideTheBoundsAndSettle) {
   // Measured (nmpc-ekf, default disturbances, the config's seed), LateralForceRate100: the
   // go-to's reference lasts 1.73 s (at rest at t = 7.73 s); the vehicle stays inside 1 cm / 1°
   // from t = 7.83 s on, 0.10 s after the reference's end (1.83 s after the command).
-  // ConfiguredBounds: a 1.45 s plan; the vehicle diverges at t ≈ 7 s and hits the ground.
+  // Bound use over the run: force 0.73, torque 0.63, force rate 1.00 (the NMPC at its bound,
+  // also tick to tick), torque rate 0.81.
+  // ConfiguredBounds: a 1.45 s plan; the vehicle diverges at t ≈ 7 s and hits the ground
+  // (the wrench then jumps by 7× the rate bounds from one tick to the next).
   const double settle_s = t_settled - t_rest;
   std::printf("goto reference %.3f s; settled (1 cm, 1 deg) %.3f s after its end (t = %.3f s)\n", t_rest - 6.0,
               settle_s, t_settled);
