@@ -6,10 +6,14 @@
 // while flying, in mission time, with the flight::Mode in `mode`).
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -806,6 +810,90 @@ TEST(Mission, AMissingTrackFileIsRefusedAtLoadNamingTheMissionLine) {
   const std::string dir = test_dir();
   const std::string mission = write_file(dir, "m.mission", "0 arm\n1 takeoff 1.0\n\n6 track nowhere.csv\n");
   expect_fails_before_flight(mission, mission + ":4: ", "no such file", false);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The program: omav_sim --mission writes events.csv (each command with its reply, each mode
+// change with its cause) and log.csv with the `mode` column; a bad track file is exit 2 with
+// the file's error and no output.
+
+const std::string kSim = std::string(OMAV_BINARY_DIR) + "/app/omav_sim/omav_sim";
+
+int run_cli(const std::string& args, std::string& output) {
+  const std::string cmd = kSim + " --config " + kConfig + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[512];
+  output.clear();
+  while (fgets(buf, sizeof buf, p)) output += buf;
+  const int status = pclose(p);
+  return WEXITSTATUS(status);
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<std::string> v;
+  for (std::string l; std::getline(f, l);) v.push_back(l);
+  return v;
+}
+
+TEST(MissionCli, WritesEventsAndTheModeColumn) {
+  const std::string dir = test_dir();
+  const std::string mission = write_file(dir, "hop.mission", "0 arm\n1 takeoff 0.5\n1 arm\n6 land\n");
+  std::string out;
+  ASSERT_EQ(run_cli("--mission " + mission + " --out " + dir + "/out", out), 0) << out;
+  const std::vector<std::string> ev = lines_of(dir + "/out/events.csv");
+  ASSERT_GE(ev.size(), 10u);
+  EXPECT_EQ(ev[0], "t_s,kind,text");
+  EXPECT_EQ(ev[1], "0.000,command,\"line 1: arm -> accepted arm id=1: armed at idle\"");
+  EXPECT_EQ(ev[2], "0.000,mode,\"armed\"");
+  EXPECT_EQ(ev[3].rfind("1.000,command,\"line 2: takeoff 0.5 -> accepted takeoff id=2: climbing 0.50 m", 0), 0u) << ev[3];
+  EXPECT_EQ(ev[4], "1.000,mode,\"takeoff\"");
+  EXPECT_EQ(ev[5], "1.005,command,\"line 3: arm -> refused: invalid_in_mode: arm is not accepted in mode takeoff: "
+                   "already armed\"");
+  EXPECT_EQ(ev[6].rfind(",mode,\"hold\""), ev[6].size() - std::string(",mode,\"hold\"").size()) << ev[6];
+  EXPECT_EQ(ev[7].rfind("6.000,command,\"line 4: land -> accepted land id=4", 0), 0u) << ev[7];
+  EXPECT_EQ(ev[8], "6.000,mode,\"land\"");
+  EXPECT_NE(ev.back().find(",mode,\"disarmed (touchdown)\""), std::string::npos) << ev.back();
+  // The same lines on stdout.
+  for (std::size_t i = 1; i < ev.size(); ++i) EXPECT_NE(out.find(ev[i] + "\n"), std::string::npos) << ev[i];
+
+  // log.csv: rows from take-off to touchdown, in mission time; `mode` takeoff → hold → land.
+  const std::vector<std::string> log = lines_of(dir + "/out/log.csv");
+  ASSERT_GT(log.size(), 2u);
+  std::vector<std::string> header;
+  {
+    std::stringstream h(log[0]);
+    for (std::string c; std::getline(h, c, ',');) header.push_back(c);
+  }
+  const auto mode_col = std::find(header.begin(), header.end(), "mode");
+  ASSERT_NE(mode_col, header.end());
+  const std::size_t col = static_cast<std::size_t>(mode_col - header.begin());
+  std::vector<int> seq;
+  double t_first = -1.0;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    std::stringstream row(log[i]);
+    std::string cell;
+    for (std::size_t c = 0; c <= col && std::getline(row, cell, ','); ++c) {
+      if (c == 0 && t_first < 0.0) t_first = std::stod(cell);
+    }
+    const int m = std::stoi(cell);
+    if (seq.empty() || seq.back() != m) seq.push_back(m);
+  }
+  EXPECT_NEAR(t_first, 1.005, 1e-9);  // take-off: the tick after the takeoff command
+  EXPECT_EQ(seq, (std::vector<int>{2, 3, 6}));
+}
+
+TEST(MissionCli, ABadTrackFileIsExitTwoWithTheFilesErrorAndNoOutput) {
+  const std::string dir = test_dir();
+  const std::string bad = write_file(dir, "bad.csv", "t_s,x_m,y_m,z_m,qw,qx,qy\n0,0,0,1,1,0,0\n");
+  const std::string mission = write_file(dir, "m.mission", "0 arm\n1 takeoff 1.0\n6 track bad.csv\n");
+  std::string out;
+  EXPECT_EQ(run_cli("--mission " + mission + " --out " + dir + "/out", out), 2) << out;
+  EXPECT_NE(out.find("omav_sim: trajectory file error: " + bad + ":1: missing required column 'qz'"), std::string::npos)
+      << out;
+  EXPECT_FALSE(fs::exists(dir + "/out/log.csv"));
+  EXPECT_FALSE(fs::exists(dir + "/out/events.csv"));
 }
 
 }  // namespace
