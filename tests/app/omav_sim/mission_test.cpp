@@ -529,6 +529,70 @@ INSTANTIATE_TEST_SUITE_P(
                       KillCase{"land", Mode::kLand, "0 arm\n1 takeoff 1.0\n6 land\n7 kill\n", 7.0}),
     [](const ::testing::TestParamInfo<KillCase>& i) { return std::string(i.param.name); });
 
+// The pre-arm check through a mission: right after a kill the vehicle is falling, so `arm`
+// is refused with prearm_failed naming not_at_rest; once it lies on the ground it arms and
+// flies a second flight (the log continues in mission time).
+TEST(Mission, ArmWhileFallingAfterAKillFailsThePrearmCheckAndOnTheGroundFliesAgain) {
+  const std::string dir = test_dir();
+  const std::string mission =
+      write_file(dir, "again.mission", "0 arm\n1 takeoff 1.0\n6 kill\n6.2 arm\n8 arm\n9 takeoff 0.5\n");
+  SimOptions o = mission_options(mission);
+  o.duration_s = 13.0;
+  const SimRun run = run_simulation(root(), o);
+  const std::vector<MissionEvent> c = commands(run);
+  ASSERT_EQ(c.size(), 6u);
+  for (std::size_t i : {0u, 1u, 2u, 4u, 5u}) expect_accepted(c[i]);
+  // 0.2 s after the kill from 1 m: falling at about g · 0.2 s ≈ 2 m/s (> prearm.max_speed_m_s 0.1).
+  expect_refused(c[3], "prearm_failed", "not_at_rest");
+  EXPECT_EQ(c[3].reply.prearm_failures, static_cast<std::uint32_t>(flight::kPrearmNotAtRest));
+  EXPECT_EQ(run.status.alloc.flight, 2u);
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kHold);
+  // Two flights in the log: rows up to the kill, then from the second take-off on.
+  const auto& r = run.log.samples();
+  std::size_t gaps = 0;
+  for (std::size_t i = 1; i < r.size(); ++i)
+    if (r[i].t_s - r[i - 1].t_s > 1.5 * kTick_s) {
+      ++gaps;
+      EXPECT_NEAR(r[i - 1].t_s, 6.0 - kTick_s, 1e-9);
+      EXPECT_NEAR(r[i].t_s, 9.0 + kTick_s, 1e-9);
+    }
+  EXPECT_EQ(gaps, 1u);
+  EXPECT_NEAR(r.back().p_W_m.z(), 0.5, 0.01);
+}
+
+// A mission may fly several times: the second take-off (after a touchdown) flies like the
+// first. Each flight's climb and hold: within 2 cm and 2° of its reference, no failsafe.
+TEST(Mission, ASecondFlightAfterATouchdownFliesLikeTheFirst) {
+  const std::string dir = test_dir();
+  const std::string mission =
+      write_file(dir, "twice.mission", "0 arm\n1 takeoff 0.5\n5 land\n10 arm\n11 takeoff 0.5\n");
+  SimOptions o = mission_options(mission);
+  o.duration_s = 16.0;
+  const SimRun run = run_simulation(root(), o);
+  for (const auto& e : commands(run)) expect_accepted(e);
+  EXPECT_EQ(run.status.alloc.flight, 2u);
+  EXPECT_EQ(run.status.alloc.flight_mode, Mode::kHold);
+  EXPECT_EQ(run.status.alloc.reason, flight::FailsafeReason::kNone);
+  const MissionEvent* td = nullptr;
+  for (const auto& e : run.events)
+    if (!e.is_command && e.cause == ModeCause::kTouchdown) td = &e;
+  ASSERT_NE(td, nullptr);
+  EXPECT_LT(td->t_s, 10.0);
+  double err[2] = {0.0, 0.0}, att[2] = {0.0, 0.0};
+  for (const auto& s : run.log.samples()) {
+    if (s.mode != static_cast<std::uint8_t>(Mode::kTakeoff) && s.mode != static_cast<std::uint8_t>(Mode::kHold)) continue;
+    const int f = s.t_s < 10.0 ? 0 : 1;
+    err[f] = std::max(err[f], (s.p_W_m - s.p_ref_W_m).norm());
+    for (int k = 0; k < 3; ++k)
+      att[f] = std::max(att[f], std::abs(wrap_pi(s.euler_rad(k) - s.euler_ref_rad(k))) * 180.0 / M_PI);
+  }
+  std::printf("max error first flight %.4f m %.3f deg, second %.4f m %.3f deg\n", err[0], att[0], err[1], att[1]);
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_LT(err[f], 0.02) << "flight " << f + 1;
+    EXPECT_LT(att[f], 2.0) << "flight " << f + 1;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // d. A trajectory replaced mid-flight leaves no jump in the reference position, velocity or
 // feed-forward wrench.
