@@ -34,6 +34,11 @@ std::unique_ptr<NmpcController> NmpcController::create(const NmpcParams& p,
 void NmpcController::reset(const ControllerInput& in) noexcept {
   if (!finite_input(in)) return;
   ref_ = in.ref;
+  // Forget the last output too: wrench_state() and write_output() read it (the actuator
+  // lead), and after a new take-off it is the previous flight's, at another flight time.
+  last_out_ = WrenchTrajectory{};
+  last_f0_.setZero();
+  last_u0_.setZero();
   solver_->set_disturbance(in.d_hat);
   const VecX x0 = pack_state(in.w_applied, in.x);
   solver_->reset(in.t_s, x0, *in.ref);
