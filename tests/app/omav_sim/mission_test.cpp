@@ -562,6 +562,8 @@ TEST(Mission, ArmWhileFallingAfterAKillFailsThePrearmCheckAndOnTheGroundFliesAga
 
 // A mission may fly several times: the second take-off (after a touchdown) flies like the
 // first. Each flight's climb and hold: within 2 cm and 2° of its reference, no failsafe.
+// Measured: first flight 1.4 cm / 1.3°; second 3.4 cm / 1.6° (the servos, see below; before
+// NmpcController::reset forgot the last output: 4.7 m / 180°, a crash).
 TEST(Mission, ASecondFlightAfterATouchdownFliesLikeTheFirst) {
   const std::string dir = test_dir();
   const std::string mission =
@@ -587,6 +589,17 @@ TEST(Mission, ASecondFlightAfterATouchdownFliesLikeTheFirst) {
       att[f] = std::max(att[f], std::abs(wrap_pi(s.euler_rad(k) - s.euler_ref_rad(k))) * 180.0 / M_PI);
   }
   std::printf("max error first flight %.4f m %.3f deg, second %.4f m %.3f deg\n", err[0], att[0], err[1], att[1]);
+  // Each take-off starts with the servos near their hover angles (the first row of a flight):
+  // after the first touchdown they were left at ±2.5 rad (the allocation swings the tilts as
+  // the thrust goes to zero in ground contact), and at 3 rad/s they need ~1 s to come back,
+  // during which the vehicle stays on the ground behind its climbing reference.
+  const auto& rows = run.log.samples();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (i > 0 && rows[i].t_s - rows[i - 1].t_s < 1.5 * kTick_s) continue;
+    double tilt = 0.0;
+    for (double a : rows[i].tilt_rad) tilt = std::max(tilt, std::abs(a));
+    EXPECT_LT(tilt, 0.3) << "servo angle at the take-off at t = " << rows[i].t_s << " s";
+  }
   for (int f = 0; f < 2; ++f) {
     EXPECT_LT(err[f], 0.02) << "flight " << f + 1;
     EXPECT_LT(att[f], 2.0) << "flight " << f + 1;
