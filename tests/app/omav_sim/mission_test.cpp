@@ -262,8 +262,10 @@ BoundsUse bounds_use(const SimRun& r, const WrenchBounds& b) {
 // configured ones with the lateral force-rate bound lowered to 100 N/s. Why the second: with
 // the default nmpc.bounds.force_rate_max_B_N_s (200 N/s per axis), a plan may ask for a
 // lateral force rate of 0.8 × 200 = 160 N/s, which the tilt servos (3 rad/s) cannot produce at
-// hover thrust (ḟ_lat ≈ α̇ · T ≈ 3 rad/s · 44 N = 132 N/s): the 1.45 s go-to below and the 1 s
-// blend of test d then diverge and the vehicle crashes (defect reported with this test).
+// hover thrust: six units tilting about their arms (0°, 60°, ..., 300°) at T ≈ 44 N / 6 each
+// give at most ḟ_x = α̇ T Σ|sin θ_i| ≈ 3 · 7.4 · 3.46 ≈ 76 N/s and ḟ_y = α̇ T Σ|cos θ_i| ≈ 88 N/s.
+// The 1.45 s go-to below and the 1 s blend of test d then diverge and the vehicle crashes
+// (with vehicle.tilt_rate_limit_rad_s = 10 the same plans fly). Defect reported with this test.
 struct PlanBounds {
   const char* name;
   const char* override_text;  // "" = the configured bounds
