@@ -33,11 +33,6 @@ std::unique_ptr<NmpcController> NmpcController::create(const NmpcParams& p,
 
 void NmpcController::reset(const ControllerInput& in) noexcept {
   if (!finite_input(in)) return;
-  // The last output belongs to the solve before the reset (a previous flight, with its own
-  // time origin, or the flight before a failsafe): the actuator-lead offset of wrench_state()
-  // must not extrapolate it to this instant (a second take-off would start from a wrench state
-  // off by last_u0 · (t_now − t0_old)); the first command after a reset starts at w_applied.
-  last_out_ = WrenchTrajectory{};
   ref_ = in.ref;
   // Forget the last output too: wrench_state() and write_output() read it (the actuator
   // lead), and after a new take-off it is the previous flight's, at another flight time.
