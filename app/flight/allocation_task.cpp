@@ -1,5 +1,6 @@
 #include "app/flight/allocation_task.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace omav::flight {
@@ -71,6 +72,34 @@ AllocationTickResult AllocationTask::step_wrench(std::int64_t now_ns, const Wren
   if (r.output != hal::OutputStatus::kOk) ++n_.output_errors;
   last_cmd_ = c;
   last_alloc_ = a;
+  has_last_ = true;
+  return r;
+}
+
+AllocationTickResult AllocationTask::step_idle(std::int64_t now_ns) noexcept {
+  AllocationTickResult r;
+  ++n_.ticks;
+  hal::ActuatorCommand& c = r.cmd;
+  c = last_cmd_;
+  c.stamp_ns = now_ns;
+  c.armed = true;
+  const PlatformGeometry& g = alloc_.geometry();
+  c.n_units = g.n_units;
+  c.n_rotors = g.n_rotors();
+  double max_rate = 0.0;
+  for (int i = 0; i < g.n_units; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    const auto& u = g.units[ii];
+    const double rest = u.tilt_locked ? u.locked_angle_rad : 0.0;
+    if (has_last_) max_rate = std::max(max_rate, std::abs(rest - c.tilt_rad[ii]) / period_s_);
+    c.tilt_rad[ii] = rest;
+  }
+  c.rotor_speed_rad_s.fill(0.0);
+  r.tilt_step_rate_rad_s = max_rate;
+  r.alloc = last_alloc_;
+  r.output = out_.write(c);
+  if (r.output != hal::OutputStatus::kOk) ++n_.output_errors;
+  last_cmd_ = c;
   has_last_ = true;
   return r;
 }

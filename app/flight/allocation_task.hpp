@@ -37,6 +37,9 @@ class AllocationTask {
   AllocationTickResult step(std::int64_t stamp_ns, double t_s, const WrenchTrajectory& traj, bool armed) noexcept;
   /// Allocate and write a wrench directly (PD failsafe, hover hold, idle).
   AllocationTickResult step_wrench(std::int64_t stamp_ns, const Wrench& w, const Vec6& wdot, bool armed) noexcept;
+  /// Armed on the ground: rotors at zero (idle), every servo to its rest angle (0, or the
+  /// locked angle), so a take-off starts from the neutral tilts whatever the last flight left.
+  AllocationTickResult step_idle(std::int64_t stamp_ns) noexcept;
 
   const AllocationTaskCounters& counters() const noexcept { return n_; }
   const hal::ActuatorCommand& last_command() const noexcept { return last_cmd_; }

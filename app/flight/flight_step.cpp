@@ -70,9 +70,11 @@ void FlightStep::observe(std::int64_t now_ns, const hal::StateMeasurement& m) no
     } else if (age == SampleAge::kFuture) {
       accept = false;
       ++st_.withheld_future;
-    } else if (flying_ && parts_.observer != nullptr) {
+    } else if (flying_ && parts_.observer != nullptr && !mode_.ground_contact()) {
       // Before take-off (a vehicle on the ground, zero command: fusing would "explain" the
-      // weight with a disturbance) and without an observer every fresh valid sample goes on.
+      // weight with a disturbance), in ground contact while landing (the same: the ground's
+      // reaction is no disturbance to learn; the estimate is kept, the next sample after the
+      // contact resyncs) and without an observer every fresh valid sample goes on.
       DisturbanceObserver& obs = *parts_.observer;
       if (!observer_ready_) {
         obs.reset(m.x);
@@ -139,6 +141,7 @@ void FlightStep::take_off(std::int64_t now_ns) noexcept {
   takeoff_ns_ = floor_to(now_ns + to_ns(p_.allocation_period_s), p_.takeoff_grid_ns);
   flying_ = true;
   ++flight_;
+  degraded_window_.clear();
   // The observer starts from the state the vehicle takes off in and predicts with this
   // tick's wrench from the take-off instant on.
   observer_ready_ = false;
@@ -176,7 +179,7 @@ AllocationTickResult FlightStep::output(ControlSource src, std::int64_t now_ns, 
       return alloc_task_.step_wrench(now_ns, hover_wrench(p_.model, last_good_q_), Vec6::Zero(), true);
     case ControlSource::kIdle:
       ++st_.idle_ticks;
-      return alloc_task_.step_wrench(now_ns, Wrench{}, Vec6::Zero(), true);
+      return alloc_task_.step_idle(now_ns);
     case ControlSource::kZero:
       break;
   }
@@ -228,8 +231,9 @@ std::uint32_t FlightStep::prearm_failures(std::int64_t read_ns, const Allocation
 }
 
 bool FlightStep::state_degraded() const noexcept {
+  // Judged once the window (cleared at take-off) holds enough samples to say so.
   const std::uint32_t n = degraded_window_.new_samples();
-  return n > 0 && degraded_window_.withheld() > p_.modes.degraded.max_withheld_fraction * n;
+  return n >= kDegradedMinSamples && degraded_window_.withheld() > p_.modes.degraded.max_withheld_fraction * n;
 }
 
 AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput& in) noexcept {

@@ -43,6 +43,9 @@
 
 namespace omav::flight {
 
+/// The degraded-state rule judges a window only from this many new samples on.
+inline constexpr std::uint32_t kDegradedMinSamples = 20;
+
 struct FlightStepParams {
   double control_period_s{0.01};
   double allocation_period_s{0.005};

@@ -161,6 +161,31 @@ BoundUse scan_candidate(const Reference& base, const ReferenceBlend& blend, doub
   return worst;
 }
 
+// A plan need not be gentler than the reference in use: a component that the sample it starts
+// from already needs near or beyond margin × its bound may go to kStartHeadroom × what that
+// sample needs (never beyond the bound itself): the blend starts with the sample's own rates, so
+// its first instants need about as much whatever its length. Without this a switch away from a
+// reference that uses the margin (a trajectory file is checked against the full bounds) would be
+// refused at any length.
+constexpr double kStartHeadroom = 1.2;
+
+void widen_to_start(WrenchBounds& lim, const WrenchDemand& d, const WrenchBounds& b) noexcept {
+  WrenchDemand d0 = d;
+  d0.f_B_N *= kStartHeadroom;
+  d0.tau_B_Nm *= kStartHeadroom;
+  d0.fdot_B_N_s *= kStartHeadroom;
+  d0.taudot_B_Nm_s *= kStartHeadroom;
+  for (int i = 0; i < 3; ++i) {
+    lim.f_max_B_N(i) = std::max(lim.f_max_B_N(i), std::min(d0.f_B_N(i), b.f_max_B_N(i)));
+    lim.f_min_B_N(i) = std::min(lim.f_min_B_N(i), std::max(d0.f_B_N(i), b.f_min_B_N(i)));
+    lim.tau_max_B_Nm(i) = std::max(lim.tau_max_B_Nm(i), std::min(std::abs(d0.tau_B_Nm(i)), b.tau_max_B_Nm(i)));
+    lim.fdot_max_B_N_s(i) =
+        std::max(lim.fdot_max_B_N_s(i), std::min(std::abs(d0.fdot_B_N_s(i)), b.fdot_max_B_N_s(i)));
+    lim.taudot_max_B_Nm_s(i) =
+        std::max(lim.taudot_max_B_Nm_s(i), std::min(std::abs(d0.taudot_B_Nm_s(i)), b.taudot_max_B_Nm_s(i)));
+  }
+}
+
 }  // namespace
 
 ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, double t_s,
@@ -176,6 +201,7 @@ ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, doub
   WrenchBounds lim = bounds.scaled(pp.margin);
   lim.fdot_max_B_N_s = pp.rate_margin * bounds.fdot_max_B_N_s;
   lim.taudot_max_B_Nm_s = pp.rate_margin * bounds.taudot_max_B_Nm_s;
+  widen_to_start(lim, wrench_demand(P, from), bounds);
 
   ReferenceBlend cand;
   auto check = [&](double T, BoundUse& worst) noexcept {
@@ -219,8 +245,11 @@ ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, doub
   cand.init(from, b0, t_s, hi);
   plan.duration_s = hi;
   plan.worst = w_hi;
-  if (extra_check_until_s > t_s) {
-    const BoundUse w_extra = scan_candidate(base, cand, t_s, extra_check_until_s, P, lim,
+  if (extra_check_until_s > t_s + hi) {
+    // The blend's window was checked above; the base alone from its end on (a climb that goes
+    // on after the blend). Rescanning the window at another spacing could only find the same
+    // demand between other samples (a 1e-4 excess at the limit), not a different plan.
+    const BoundUse w_extra = scan_candidate(base, cand, t_s + hi, extra_check_until_s, P, lim,
                                             plan.evaluations);
     plan.worst = worse(plan.worst, w_extra);
     if (!(w_extra.ratio <= 1.0)) {

@@ -24,7 +24,9 @@
 //
 // Duration (plan_blend): the smallest T in [min_duration_s, max_duration_s] for which every
 // sample t_s + kT/kPlanSamples, k = 0..kPlanSamples, needs a wrench and wrench rate inside
-// margin × NMPC bounds. Search: doubling from T_min (the last step clamped to T_max) to the
+// margin × NMPC bounds (rate_margin for the rates); a component is allowed 1.2 × what the
+// "from" sample itself needs if that is more, up to the unscaled bound (a plan need not be
+// gentler than the reference in use). Search: doubling from T_min (the last step clamped to T_max) to the
 // first feasible T (none up to T_max: refused), then kPlanBisections bisections between the
 // last infeasible and the first feasible T (resolution 2⁻¹⁰ of the bracket, ≤ 0.1 % of T).
 // (T_max is not tried first: with a moving start a long blend can be worse than a short one,
@@ -95,8 +97,8 @@ bool plan_params_valid(const ReferencePlanParams& pp) noexcept;
 
 /// The shortest blend from `from` onto `base` at t_s inside pp.margin × `bounds` (the NMPC's
 /// own bounds, unscaled). On kOk `out` holds it; otherwise `out` is left unchanged.
-/// `extra_check_until_s` > t_s: the chosen blend is scanned once more, over [t_s, that time]
-/// (for bases that move by themselves, e.g. takeoff); outside the bounds there: kInfeasible.
+/// `extra_check_until_s` > t_s + T: the chosen blend's base is scanned on, over [t_s + T, that
+/// time] (for bases that move by themselves, e.g. takeoff); outside the bounds there: kInfeasible.
 ReferencePlan plan_blend(const Reference& base, const ReferencePoint& from, double t_s,
                          const RigidBodyParams& P, const WrenchBounds& bounds,
                          const ReferencePlanParams& pp, ReferenceBlend& out,

@@ -423,7 +423,7 @@ TEST(FlightModes, EveryCommandTheModeDoesNotTakeIsRefusedWithItsReason) {
   }
   a = r.send(takeoff(10.5));  // max_takeoff_height_m 10
   EXPECT_EQ(a.refusal, CommandRefusal::kBadArgument) << a.detail;
-  EXPECT_NE(detail(a).find("max_takeoff_height_m"), std::string::npos) << a.detail;
+  EXPECT_NE(detail(a).find("flight.takeoff.max_height_m"), std::string::npos) << a.detail;
   EXPECT_EQ(r.last.status.flight_mode, Mode::kArmed);
 
   ASSERT_TRUE(r.send(takeoff(1.0)).accepted());
