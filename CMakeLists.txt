@@ -24,6 +24,10 @@ option(OMAV_STATIC_LIBSTDCXX "Link libstdc++/libgcc statically (onboard deployme
 # the generic baseline (x86-64: SSE2; aarch64: armv8-a NEON). Binaries of this build run only on
 # CPUs with the build machine's instruction set.
 option(OMAV_NATIVE "Build with -march=native (tuned for the build machine)" OFF)
+# ROS 2 on the wire (issue 13): drivers/dds with Eclipse Cyclone DDS 0.10 (Debian 12:
+# cyclonedds-dev, cyclonedds-tools; tools/omav installs them). The aarch64 cross presets turn
+# it off (no arm64 Cyclone in their sysroot).
+option(OMAV_DDS "Build the ROS 2 / Cyclone DDS layer (drivers/dds)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(OmavTargets)

@@ -22,10 +22,13 @@ endfunction()
 
 # A library made of every .cpp under DIR (recursively). Header-only folders give an
 # INTERFACE library. Sources are globbed with CONFIGURE_DEPENDS so adding a file needs no
-# CMake edit.
+# CMake edit. EXCLUDE names sub-folders of DIR (relative) that are libraries of their own.
 function(omav_glob_library name dir)
-  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS;EXCLUDE" ${ARGN})
   file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
+  foreach(_ex ${ARG_EXCLUDE})
+    list(FILTER _srcs EXCLUDE REGEX "^${dir}/${_ex}/")
+  endforeach()
   if(_srcs)
     add_library(${name} STATIC ${_srcs})
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
