@@ -155,8 +155,9 @@ TEST_F(DdsWire, StatusAndOdometryArriveFromTheOtherProcess) {
   Reader odom(*me_, kOdometryTopic);
   int n_status = 0, n_odom = 0;
   OdometrySample s;
-  for (int i = 0; i < 200 && (n_status == 0 || n_odom == 0); ++i) {
-    status.wait(50'000'000);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while ((n_status == 0 || n_odom == 0) && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
     status.take<diagnostic_msgs_msg_dds__DiagnosticStatus_>(
         [&](const diagnostic_msgs_msg_dds__DiagnosticStatus_& m, const dds_sample_info_t&) {
           ++n_status;
@@ -171,16 +172,27 @@ TEST_F(DdsWire, StatusAndOdometryArriveFromTheOtherProcess) {
       EXPECT_EQ(odometry_to_sample(m, OdometryParams{}, s), OdometryError::kNone);
     });
   }
+  SCOPED_TRACE("writers matched: status " + std::to_string(status.matched()) + ", odometry " +
+               std::to_string(odom.matched()));
   EXPECT_GT(n_status, 0);
   ASSERT_GT(n_odom, 0);
   EXPECT_EQ(s.sender_stamp_ns, test::kPeerStamp_ns);
   EXPECT_NEAR((s.m.x.packed() - test::peer_state().packed()).norm(), 0.0, 1e-15);
 }
 
-// Runs after the two above (gtest keeps the order of a file): by then discovery and data
-// have gone both ways, and the trace holds every locator Cyclone used.
+// Once data has arrived from the peer, discovery has gone both ways and the trace holds every
+// locator Cyclone used.
 TEST_F(DdsWire, TraceShowsOnlyTheLoopbackInterfaceAndNoMulticast) {
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  {  // data from the peer has arrived: discovery went both ways (when this case runs alone too)
+    Reader status(*me_, kStatusTopic);
+    bool got = false;
+    for (int i = 0; i < 300 && !got; ++i) {
+      status.wait(50'000'000);
+      got = status.take<diagnostic_msgs_msg_dds__DiagnosticStatus_>(
+                [](const diagnostic_msgs_msg_dds__DiagnosticStatus_&, const dds_sample_info_t&) {}) > 0;
+    }
+    ASSERT_TRUE(got);
+  }
   std::ifstream f(trace_path());
   ASSERT_TRUE(f.good()) << trace_path();
   std::stringstream ss;
