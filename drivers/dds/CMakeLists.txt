@@ -37,7 +37,7 @@ target_link_libraries(omav_ros2_types PUBLIC CycloneDDS::ddsc)
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(omav_dds STATIC ${_srcs})
 target_include_directories(omav_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(omav_dds PUBLIC omav_hal omav_core omav_ros2_types CycloneDDS::ddsc
+target_link_libraries(omav_dds PUBLIC omav_hal omav_core omav_drivers omav_ros2_types CycloneDDS::ddsc
                       Threads::Threads)
 # The loopback-only configuration the tests and tools set as CYCLONEDDS_URI (dds_loopback.hpp).
 target_compile_definitions(omav_dds PUBLIC
