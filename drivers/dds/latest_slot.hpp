@@ -34,6 +34,7 @@ class LatestSlot {
 
  private:
   static constexpr std::uint8_t kIndex = 3, kFresh = 4;
+  static_assert(std::atomic<std::uint8_t>::is_always_lock_free, "the exchange must not lock");
   std::array<T, 3> buf_{};
   std::atomic<std::uint8_t> middle_{1};
   std::uint8_t back_{0};   // producer's
