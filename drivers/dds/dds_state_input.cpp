@@ -4,6 +4,10 @@ namespace omav::dds {
 
 namespace {
 void bump(std::atomic<std::uint64_t>& a) noexcept { a.fetch_add(1, std::memory_order_relaxed); }
+// s matches the expected frame ("" = any); a null string matches only "".
+bool frame_ok(const std::string& expected, const char* s) noexcept {
+  return expected.empty() || (s != nullptr && expected == s);
+}
 }  // namespace
 
 DdsStateInput::DdsStateInput(const Participant& p, const DdsStateParams& params)
@@ -20,6 +24,10 @@ void DdsStateInput::handle(const nav_msgs_msg_dds__Odometry_& msg, std::int64_t 
   using drivers::udp_state::Implausible;
   using drivers::udp_state::StampVerdict;
   bump(c_.received);
+  if (!frame_ok(p_.frame_id, msg.header.frame_id) || !frame_ok(p_.child_frame_id, msg.child_frame_id)) {
+    bump(c_.wrong_frame);
+    return;
+  }
   OdometrySample s;
   switch (odometry_to_sample(msg, p_.odometry, s)) {
     case OdometryError::kNone: break;

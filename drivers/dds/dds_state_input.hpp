@@ -3,6 +3,7 @@
 // Two threads:
 //   poll(now_ns)     the DDS thread (not real-time: Cyclone allocates and locks): takes every
 //                    waiting sample and, in this order, per sample
+//                      0. checks the frames against the expected ones, when given  (wrong_frame)
 //                      1. converts it (odometry_conversion.hpp)      (non_finite, quaternion, bad_stamp)
 //                      2. checks plausibility (udp_state's limits)   (implausible)
 //                      3. maps header.stamp to omav time (sender_clock.hpp) and checks its age
@@ -13,6 +14,7 @@
 // Construct at start-up (throws DdsError like Reader).
 #include <atomic>
 #include <cstdint>
+#include <string>
 
 #include "drivers/dds/latest_slot.hpp"
 #include "drivers/dds/odometry_conversion.hpp"
@@ -24,6 +26,10 @@
 namespace omav::dds {
 
 struct DdsStateParams {
+  // header.frame_id / child_frame_id a sample must carry ("" = any): a source publishing in
+  // another frame (an odom frame that is not omav's world, a camera link) is refused.
+  std::string frame_id;
+  std::string child_frame_id;
   OdometryParams odometry;
   drivers::udp_state::PlausibilityLimits limits;
   drivers::udp_state::StampLimits stamp;
@@ -32,8 +38,8 @@ struct DdsStateParams {
 
 /// Written by the DDS thread, readable from any thread (relaxed).
 struct DdsStateCounters {
-  std::atomic<std::uint64_t> received{0}, accepted{0}, non_finite{0}, quaternion{0}, bad_stamp{0},
-      implausible{0}, stamp_future{0}, stamp_too_old{0};
+  std::atomic<std::uint64_t> received{0}, accepted{0}, wrong_frame{0}, non_finite{0}, quaternion{0},
+      bad_stamp{0}, implausible{0}, stamp_future{0}, stamp_too_old{0};
 };
 
 class DdsStateInput final : public hal::StateInput {

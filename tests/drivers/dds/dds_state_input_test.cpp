@@ -37,9 +37,10 @@ class DdsStateInputTest : public ::testing::Test {
     pub_.reset();
   }
   // Publishes x stamped sender_ns and polls once it arrived, "now" being now_ns.
-  int send(const RigidBodyState& x, std::int64_t sender_ns, std::int64_t now_ns) {
+  int send(const RigidBodyState& x, std::int64_t sender_ns, std::int64_t now_ns,
+           char* frame = nullptr, char* child = nullptr) {
     nav_msgs_msg_dds__Odometry_ m;
-    odometry_from_state(x, sender_ns, world_, body_, m);
+    odometry_from_state(x, sender_ns, frame != nullptr ? frame : world_, child != nullptr ? child : body_, m);
     EXPECT_TRUE(w_->write(&m));
     EXPECT_TRUE(in_->reader().wait(2 * kS));
     return in_->poll(now_ns);
@@ -98,6 +99,25 @@ TEST_F(DdsStateInputTest, SamplesArriveOnOmavTimeAndBadOnesAreCountedNotUsed) {
   ASSERT_TRUE(in_->read_latest(out));
   EXPECT_EQ(out.seq, 3u);
   EXPECT_EQ(out.stamp_ns, 1061 * kMs);
+}
+
+TEST_F(DdsStateInputTest, SamplesInAnotherFrameAreRefused) {
+  in_.reset();
+  DdsStateParams p;
+  p.frame_id = "world";
+  p.child_frame_id = "base_link";
+  in_ = std::make_unique<DdsStateInput>(*sub_, p);
+  for (int i = 0; i < 500 && (w_->matched() == 0 || in_->reader().matched() == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  char world[] = "world", odom[] = "odom", base[] = "base_link", cam[] = "camera_link";
+  EXPECT_EQ(send(state(1.0), kAhead + 1000 * kMs, 1001 * kMs, world, base), 1);
+  EXPECT_EQ(send(state(2.0), kAhead + 1010 * kMs, 1011 * kMs, odom, base), 0);
+  EXPECT_EQ(send(state(3.0), kAhead + 1020 * kMs, 1021 * kMs, world, cam), 0);
+  EXPECT_EQ(in_->counters().wrong_frame.load(), 2u);
+  EXPECT_EQ(in_->counters().accepted.load(), 1u);
+  hal::StateMeasurement out;
+  ASSERT_TRUE(in_->read_latest(out));
+  EXPECT_EQ(out.x.p_W_m, Vec3(1.0, 0.0, 1.0));
 }
 
 TEST_F(DdsStateInputTest, ReadLatestIsHeapFree) {
