@@ -9,7 +9,7 @@ namespace omav::fc {
 
 namespace {
 std::int64_t period_ns(double hz) { return static_cast<std::int64_t>(1e9 / hz + 0.5); }
-constexpr std::uint64_t kOpsViewTicks = 4;  // OpsView every 4th allocation tick (50 Hz)
+constexpr std::uint64_t kOpsViewTicks = 4;  // OpsView's reference position every 4th tick (50 Hz)
 
 const runtime::RtClock& clock_of(const FlightSetup& s) {
   return s.clock != nullptr ? *s.clock : runtime::monotonic_clock();
@@ -204,18 +204,22 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
   flying_ = out.status.flying;
   const flight::StateEstimate est = step_.estimate();
   est_.write(est);
-  alloc_status_.write(out.status);
-  if (alloc_ticks_++ % kOpsViewTicks == 0) {
+  {
+    // Before the status: the telemetry thread reads the status first, then this, so the view
+    // it combines with a status is never older than that status (the slot of a new track).
     OpsView& v = ops_view_.back();
     v.now_ns = now;
     v.has_state = est.has_state;
     v.stamp_ns = est.m.stamp_ns;
     v.p_W_m = est.m.x.p_W_m;
     v.q_WB = est.m.x.q_WB;
-    v.p_ref_W_m = est.ref.evaluate(est.flying ? hal::flight_time_s(now, est.takeoff_ns) : 0.0).p_W_m;
+    if (alloc_ticks_++ % kOpsViewTicks == 0)  // the reference position at 50 Hz (an evaluation)
+      ref_view_W_m_ = est.ref.evaluate(est.flying ? hal::flight_time_s(now, est.takeoff_ns) : 0.0).p_W_m;
+    v.p_ref_W_m = ref_view_W_m_;
     v.ref_slot = est.ref.slot();
     ops_view_.publish();
   }
+  alloc_status_.write(out.status);
 
   if (log_ && out.log_valid) {  // lock-free ring: push() never allocates or waits (full: counted)
     if (s_.sim) {

@@ -65,7 +65,8 @@ struct FlightSetup {
 };
 
 /// What the operator's `status` shows besides AllocationStatus (allocation thread → the
-/// telemetry thread, a triple buffer; written every kOpsViewTicks allocation ticks).
+/// telemetry thread, a triple buffer written every allocation tick before the status; the
+/// reference position is re-evaluated every 4th tick).
 struct OpsView {
   std::int64_t now_ns{0};                     // runtime time of the tick
   bool has_state{false};                      // a sample accepted for the controllers
@@ -150,6 +151,7 @@ class FlightRuntime {
   flight::PlantTruth truth_;
   flight::OperatorCommand op_;
   std::uint64_t alloc_ticks_{0};
+  Vec3 ref_view_W_m_{Vec3::Zero()};
   std::atomic<std::uint32_t> slots_in_use_{0};
 
   std::atomic<std::uint8_t> cmd_{0};

@@ -309,30 +309,37 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
     p >> x >> y >> z;
     EXPECT_NEAR(z, 0.0, 0.02) << "sim.ground.z_m";
   }
-  // Armed again where it landed (and disarmed): the pre-arm checks pass on the ground. (A
-  // second flight after a kill is in the next test; one after a landing is not asserted here:
-  // with the flight step of 2026-12-20 it can start with the tilts the allocation turned to
-  // near zero force at the touchdown, reported to the lead.)
+  // A second flight from where it landed (the world runs on; flight time 0 of the second
+  // take-off comes from the flight step): arm, climb, hover 1 m up, land again.
   r = arm(f);
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  r = f.ctl({"disarm"});
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_TRUE(f.wait_mode("disarmed", 10.0));
+  r = f.ctl({"takeoff", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_TRUE(f.wait_mode("hold", 60.0)) << "second flight: no hold:\n" << read_text(f.log);
+  {
+    std::istringstream p(f.status("position_W_m"));
+    double x = 0, y = 0, z = 0;
+    p >> x >> y >> z;
+    EXPECT_NEAR(z, 1.0, 0.1) << "second flight hovers 1 m above the ground";
+  }
+  r = f.ctl_retrying({"land"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_TRUE(f.wait_mode("disarmed", 90.0)) << "second flight: no touchdown:\n" << read_text(f.log);
 
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
   expect_no_heap_or_locks_in_rt_threads(rt);
   EXPECT_EQ(rt["arm"], "operator");
   EXPECT_EQ(rt["flight_modes"]["final_mode"], "disarmed");
-  EXPECT_EQ(rt["flight_modes"]["final_cause"], "none");  // the operator's disarm after the touchdown
+  EXPECT_EQ(rt["flight_modes"]["final_cause"], "touchdown");
   int touchdowns = 0;
   for (const json& c : rt["flight_modes"]["changes_seen"])
     touchdowns += (c["from"] == "land" && c["to"] == "disarmed" && c["cause"] == "touchdown") ? 1 : 0;
-  EXPECT_EQ(touchdowns, 1) << rt["flight_modes"].dump();
-  EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 1);
+  EXPECT_EQ(touchdowns, 2) << rt["flight_modes"].dump();
+  EXPECT_EQ(rt["flight_modes"]["flights"].get<int>(), 2);
   EXPECT_GE(rt["flight_modes"]["commands_refused"].get<int>(), 1);  // the takeoff before arm (the bad
                                                                     // file never reached the step)
-  EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 6);  // arm, takeoff, track, land, arm, disarm
+  EXPECT_GE(rt["flight_modes"]["commands_accepted"].get<int>(), 7);  // arm, takeoff, track, land, arm, takeoff, land
   EXPECT_EQ(rt["operator"]["withdrawn"].get<int>(), 0);
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);
   EXPECT_EQ(rt["failsafe"]["nonfinite_commands_to_hal"].get<int>(), 0);
