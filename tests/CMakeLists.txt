@@ -45,6 +45,11 @@ function(omav_add_gtest src)
     # test (the 20 s fuzzer, the lock-step simulations) may load the CPUs meanwhile.
     gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit"
                          RESOURCE_LOCK ${OMAV_TEST_RESOURCE_LOCK_${_name}} RUN_SERIAL TRUE)
+  elseif(_name MATCHES "^drivers_dds_")
+    # DDS stays on loopback even in a test that forgot use_loopback_config() (which sets the
+    # same value in the process): CYCLONEDDS_URI from ctest too.
+    gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit"
+                         ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml")
   else()
     gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
   endif()
