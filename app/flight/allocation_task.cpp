@@ -40,7 +40,6 @@ AllocationTickResult AllocationTask::step_wrench(std::int64_t now_ns, const Wren
   ++n_.ticks;
   r.w_cmd = w;
   r.wdot_applied = wdot;
-  const auto prev_tilt = last_cmd_.tilt_rad;
   AllocationResult a = last_alloc_;
   if (!alloc_.allocate(w, wdot, a)) {
     r.rejected = true;
@@ -50,6 +49,28 @@ AllocationTickResult AllocationTask::step_wrench(std::int64_t now_ns, const Wren
   if (a.saturated) ++n_.saturated;
   r.alloc = a;
 
+  emit(now_ns, a.tilt_rad, a.rotor_speed_rad_s, armed, r);
+  last_alloc_ = a;
+  return r;
+}
+
+AllocationTickResult AllocationTask::step_idle(std::int64_t now_ns) noexcept {
+  AllocationTickResult r;
+  ++n_.ticks;
+  const PlatformGeometry& g = alloc_.geometry();
+  std::array<double, kMaxTiltUnits> rest{};
+  for (int i = 0; i < g.n_units; ++i) {
+    const auto& u = g.units[static_cast<std::size_t>(i)];
+    rest[static_cast<std::size_t>(i)] = u.tilt_locked ? u.locked_angle_rad : 0.0;
+  }
+  r.alloc = last_alloc_;
+  emit(now_ns, rest, std::array<double, kMaxRotors>{}, true, r);
+  return r;
+}
+
+void AllocationTask::emit(std::int64_t now_ns, const std::array<double, kMaxTiltUnits>& tilt_rad,
+                          const std::array<double, kMaxRotors>& rotor_speed_rad_s, bool armed,
+                          AllocationTickResult& r) noexcept {
   hal::ActuatorCommand& c = r.cmd;
   c = last_cmd_;
   c.stamp_ns = now_ns;
@@ -60,48 +81,18 @@ AllocationTickResult AllocationTask::step_wrench(std::int64_t now_ns, const Wren
   double max_rate = 0.0;
   for (int i = 0; i < g.n_units; ++i) {
     const auto ii = static_cast<std::size_t>(i);
-    c.tilt_rad[ii] = a.tilt_rad[ii];
-    if (has_last_) max_rate = std::max(max_rate, std::abs(c.tilt_rad[ii] - prev_tilt[ii]) / period_s_);
+    if (has_last_) max_rate = std::max(max_rate, std::abs(tilt_rad[ii] - last_cmd_.tilt_rad[ii]) / period_s_);
+    c.tilt_rad[ii] = tilt_rad[ii];
   }
   for (int k = 0; k < c.n_rotors; ++k) {
     const auto kk = static_cast<std::size_t>(k);
-    c.rotor_speed_rad_s[kk] = armed ? a.rotor_speed_rad_s[kk] : 0.0;
+    c.rotor_speed_rad_s[kk] = armed ? rotor_speed_rad_s[kk] : 0.0;
   }
   r.tilt_step_rate_rad_s = max_rate;
   r.output = out_.write(c);
   if (r.output != hal::OutputStatus::kOk) ++n_.output_errors;
   last_cmd_ = c;
-  last_alloc_ = a;
   has_last_ = true;
-  return r;
-}
-
-AllocationTickResult AllocationTask::step_idle(std::int64_t now_ns) noexcept {
-  AllocationTickResult r;
-  ++n_.ticks;
-  hal::ActuatorCommand& c = r.cmd;
-  c = last_cmd_;
-  c.stamp_ns = now_ns;
-  c.armed = true;
-  const PlatformGeometry& g = alloc_.geometry();
-  c.n_units = g.n_units;
-  c.n_rotors = g.n_rotors();
-  double max_rate = 0.0;
-  for (int i = 0; i < g.n_units; ++i) {
-    const auto ii = static_cast<std::size_t>(i);
-    const auto& u = g.units[ii];
-    const double rest = u.tilt_locked ? u.locked_angle_rad : 0.0;
-    if (has_last_) max_rate = std::max(max_rate, std::abs(rest - c.tilt_rad[ii]) / period_s_);
-    c.tilt_rad[ii] = rest;
-  }
-  c.rotor_speed_rad_s.fill(0.0);
-  r.tilt_step_rate_rad_s = max_rate;
-  r.alloc = last_alloc_;
-  r.output = out_.write(c);
-  if (r.output != hal::OutputStatus::kOk) ++n_.output_errors;
-  last_cmd_ = c;
-  has_last_ = true;
-  return r;
 }
 
 }  // namespace omav::flight

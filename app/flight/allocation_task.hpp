@@ -3,6 +3,7 @@
 // this tick (w(t) = w0 + ẇ (t − t0), ẇ only inside its segment: WrenchTrajectory::rate_at),
 // allocate it (eq. 6-8), write the actuator command to the HAL. Times are flight time. A non-finite wrench never reaches the HAL: the
 // previous command is repeated and the event counted. step() is noexcept and allocation-free.
+#include <array>
 #include <cstdint>
 
 #include "core/allocation/allocator.hpp"
@@ -45,6 +46,11 @@ class AllocationTask {
   const hal::ActuatorCommand& last_command() const noexcept { return last_cmd_; }
 
  private:
+  // The command from these tilts and speeds (zero speeds unless armed), its tilt step rate,
+  // the HAL write and its counters; becomes the last command.
+  void emit(std::int64_t now_ns, const std::array<double, kMaxTiltUnits>& tilt_rad,
+            const std::array<double, kMaxRotors>& rotor_speed_rad_s, bool armed, AllocationTickResult& r) noexcept;
+
   Allocator& alloc_;
   hal::ActuatorOutput& out_;
   double period_s_;
