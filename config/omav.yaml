@@ -26,6 +26,18 @@ vehicle:
     speed_min_rad_s: 0.0                 # idle speed while armed
     speed_max_rad_s: 1000.0
   tilt_rate_limit_rad_s: 3.0             # servo slew-rate limit
+  # Allocation (docs/allocation.md). pseudo_inverse: eq. 7, X = A⁺w (minimum Σ T_i²).
+  # min_power: X = A⁺w + N z, z moving each tick towards the minimum of the rotors' shaft
+  # power Σ k_m ω³ over the null space of A, with a thrust cap that keeps units off their
+  # maximum; the pseudo-inverse is its fallback. Optional block (default pseudo_inverse).
+  allocation:
+    method: pseudo_inverse
+    # min_power:                         # only with method: min_power; defaults shown
+    #   newton_iterations: 3             # per 200 Hz tick, from the previous tick's solution
+    #   smoothing_N: 0.05                # ε of (T² + ε²)^(3/4), the smoothed T^(3/2)
+    #   thrust_cap_fraction: 0.95        # of a unit's maximum thrust
+    #   cap_penalty_1_N: 100.0           # weight of the cap
+    #   null_tilt_rate_fraction: 0.5     # of tilt_rate_limit_rad_s the null-space motion may use
   wrench_limits:                         # body-frame box limits (eq. 15), per axis
     force_N: [40.0, 40.0, 90.0]
     torque_Nm: [6.0, 6.0, 4.0]

@@ -158,6 +158,32 @@ VehicleConfig parse_vehicle(const YamlNode& root) {
     v.fail("geometry", "a geometry whose allocation matrix has rank 6 (it cannot produce every wrench)");
   }
 
+  if (v.has("allocation")) {
+    const YamlNode a = v.child("allocation");
+    const std::string method = a.one_of("method", {"pseudo_inverse", "min_power"});
+    if (method == "min_power") {
+      c.allocation.method = AllocationMethod::kMinPower;
+      if (a.has("min_power")) {
+        const YamlNode mp = a.child("min_power");
+        MinPowerParams& p = c.allocation.min_power;
+        if (mp.has("newton_iterations")) p.newton_iterations = mp.integer("newton_iterations", 1, 50);
+        if (mp.has("smoothing_N")) p.smoothing_N = mp.in_range("smoothing_N", 1e-6, 10.0);
+        if (mp.has("thrust_cap_fraction")) p.thrust_cap_fraction = mp.in_range("thrust_cap_fraction", 0.5, 1.0);
+        if (mp.has("cap_penalty_1_N")) p.cap_penalty_1_N = mp.in_range("cap_penalty_1_N", 1e-3, 1e6);
+        if (mp.has("null_tilt_rate_fraction"))
+          p.null_tilt_rate_fraction = mp.in_range("null_tilt_rate_fraction", 0.01, 1.0);
+      }
+      try {
+        Allocator check(c.geometry, c.allocation);
+        (void)check;
+      } catch (const std::invalid_argument& e) {
+        a.fail("method", std::string("pseudo_inverse for this geometry (") + e.what() + ")");
+      }
+    } else if (a.has("min_power")) {
+      a.fail("min_power", "no min_power block with method pseudo_inverse (it would be ignored)");
+    }
+  }
+
   const YamlNode wl = v.child("wrench_limits");
   const auto f = wl.numbers("force_N", 3, 0.0);
   const auto t = wl.numbers("torque_Nm", 3, 0.0);
@@ -202,6 +228,12 @@ KeyField vehicle_keys() {
                       key("rotor", mapping({value("thrust_coeff_N_s2"), value("drag_coeff_Nm_s2"),
                                             value("speed_min_rad_s"), value("speed_max_rad_s")})),
                       value("tilt_rate_limit_rad_s"),
+                      key("allocation", mapping({value("method"),
+                                                 key("min_power", mapping({value("newton_iterations"),
+                                                                           value("smoothing_N"),
+                                                                           value("thrust_cap_fraction"),
+                                                                           value("cap_penalty_1_N"),
+                                                                           value("null_tilt_rate_fraction")}))})),
                       key("wrench_limits", mapping({value("force_N"), value("torque_Nm")}))}));
 }
 

@@ -2,6 +2,7 @@
 // `vehicle:` section → the controller's rigid-body model, platform geometry, wrench limits.
 #include "app/config/key_schema.hpp"
 #include "app/config/yaml_reader.hpp"
+#include "core/allocation/allocator.hpp"
 #include "core/allocation/platform_geometry.hpp"
 #include "core/control/wrench_limits.hpp"
 #include "core/model/rigid_body.hpp"
@@ -12,6 +13,9 @@ struct VehicleConfig {
   RigidBodyParams body;
   PlatformGeometry geometry;
   WrenchLimits limits;
+  /// `vehicle.allocation` (optional: the pseudo-inverse). min_power.period_s is set by the
+  /// binary from its allocation rate.
+  AllocationParams allocation;
 };
 
 /// Parses and validates: positive mass, symmetric positive-definite inertia, a geometry

@@ -207,6 +207,7 @@ void FlightStep::fill_log(double t_flight, const AllocationTickResult& r, LogSam
   s.tilt_rate_eq8_rad_s = r.alloc.tilt_rate_rad_s;
   s.tilt_cmd_rate_rad_s = r.tilt_step_rate_rad_s;
   s.saturated = r.alloc.saturated;
+  s.rotor_power_W = r.alloc.rotor_power_W;
   s.controller_status =
       (have_traj_ && traj_in_.flight == flight_) ? static_cast<std::uint8_t>(traj_in_.status) : 0;
   s.mode = static_cast<std::uint8_t>(mode_.mode());

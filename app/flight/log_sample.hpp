@@ -28,6 +28,7 @@ struct LogSample {
   std::array<double, kMaxTiltUnits> tilt_rate_rad_s{};    // actual servo rate (truth only)
   double tilt_cmd_rate_rad_s{0.0};    // max over units of |Δα_cmd| / period
   bool saturated{false};
+  double rotor_power_W{0.0};          // Σ k_m ω³ of the commanded rotor speeds (metrics only)
   std::uint8_t controller_status{0};
   std::uint8_t mode{0};               // flight::Mode (app/flight/mode_machine.hpp), log.csv `mode`
 };

@@ -296,7 +296,9 @@ int configure(const Options& o, Flight& f) {
   f.stack = flight::make_controller(f.controller_name, flight::ControllerContext{root, f.vehicle});
   f.controller = std::make_unique<faults::FailingController>(*f.stack.controller, o.faults.nmpc_fail_at_s);
   f.pd = std::make_unique<PdController>(f.vehicle.body, config::parse_pd(root), f.vehicle.limits);
-  f.allocator = std::make_unique<Allocator>(f.vehicle.geometry);
+  AllocationParams alloc_params = f.vehicle.allocation;
+  alloc_params.min_power.period_s = 1.0 / f.rtp.allocation_rate_hz;
+  f.allocator = std::make_unique<Allocator>(f.vehicle.geometry, alloc_params);
   f.sample_faults = std::make_unique<faults::SampleFaults>(o.faults);
 
   fc::FlightSetup setup;

@@ -109,7 +109,9 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   sim::SimActuatorOutput plant_output(plant);
   faults::FaultyOutput output(plant_output, opt.faults.actuator_error_at_s);
   sim::SimStateInput state_in(plant);
-  Allocator allocator(vehicle.geometry);
+  AllocationParams alloc_params = vehicle.allocation;
+  alloc_params.min_power.period_s = 1.0 / opt.allocation_rate_hz;
+  Allocator allocator(vehicle.geometry, alloc_params);
   faults::SampleFaults sample_faults(opt.faults);
 
   const long per_state = divisor(pp.physics_rate_hz, pp.state_rate_hz, "sim.state_rate_hz");

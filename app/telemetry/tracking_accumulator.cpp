@@ -40,6 +40,7 @@ void TrackingAccumulator::add(const LogSample& x) {
   t_last_ = x.t_s;
   ++n_;
   if (x.saturated) ++saturated_;
+  power_sum_ += x.rotor_power_W;
   max_tilt_rate_ = std::max(max_tilt_rate_, x.tilt_cmd_rate_rad_s);
   for (int i = 0; i < n_units_; ++i) {
     const auto ii = static_cast<std::size_t>(i);
@@ -68,6 +69,7 @@ void TrackingAccumulator::finish(RunMetrics& m) {
   m.max_servo_rate_rad_s = std::max(m.max_servo_rate_rad_s, max_servo_rate_);
   m.samples = n_;
   m.saturated_fraction = n_ == 0 ? 0.0 : static_cast<double>(saturated_) / static_cast<double>(n_);
+  m.mean_rotor_power_W = n_ == 0 ? 0.0 : power_sum_ / static_cast<double>(n_);
   m.duration_s = n_ == 0 ? 0.0 : t_last_ - t_first_;
 }
 

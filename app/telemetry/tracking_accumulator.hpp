@@ -41,6 +41,7 @@ class TrackingAccumulator {
   std::FILE* f_{nullptr};
   std::string error_;
   std::uint64_t n_{0}, saturated_{0}, write_errors_{0};
+  double power_sum_{0.0};
   double t_first_{0.0}, t_last_{0.0};
   double max_tilt_rate_{0.0}, max_tilt_rate_eq8_{0.0}, max_servo_rate_{0.0};
 };

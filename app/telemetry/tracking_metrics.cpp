@@ -55,12 +55,14 @@ void compute_tracking(const RunLog& log, int n_units, RunMetrics& m) {
   const auto& s = log.samples();
   std::vector<double> ep[3], ea[3];
   std::size_t saturated = 0;
+  double power_sum = 0.0;
   for (const LogSample& x : s) {
     for (int k = 0; k < 3; ++k) {
       ep[k].push_back(x.p_W_m(k) - x.p_ref_W_m(k));
       ea[k].push_back(wrap_pi(x.euler_rad(k) - x.euler_ref_rad(k)) * kRadToDeg);
     }
     if (x.saturated) ++saturated;
+    power_sum += x.rotor_power_W;
     m.max_tilt_rate_rad_s = std::max(m.max_tilt_rate_rad_s, x.tilt_cmd_rate_rad_s);
     for (int i = 0; i < n_units; ++i) {
       const auto ii = static_cast<std::size_t>(i);
@@ -74,6 +76,7 @@ void compute_tracking(const RunLog& log, int n_units, RunMetrics& m) {
   }
   m.samples = s.size();
   m.saturated_fraction = s.empty() ? 0.0 : static_cast<double>(saturated) / static_cast<double>(s.size());
+  m.mean_rotor_power_W = s.empty() ? 0.0 : power_sum / static_cast<double>(s.size());
   m.duration_s = s.empty() ? 0.0 : s.back().t_s - s.front().t_s;
 }
 
@@ -102,6 +105,7 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   j["max_servo_rate_rad_s"] = m.max_servo_rate_rad_s;
   j["tilt_rate_limit_rad_s"] = m.tilt_rate_limit_rad_s;
   j["saturated_fraction"] = m.saturated_fraction;
+  j["mean_rotor_power_W"] = m.mean_rotor_power_W;
   j["compute_ms"] = {{"p50", m.compute_ms.p50}, {"p99", m.compute_ms.p99}, {"max", m.compute_ms.max}};
   j["deadline_misses"] = m.deadline_misses;
   j["state_samples_rejected"] = m.state_samples_rejected;
@@ -135,7 +139,8 @@ std::string format_table(const RunMetrics& m) {
   std::snprintf(buf, sizeof buf, "max tilt rate %.2f rad/s (commanded; eq. 8: %.2f; servo: %.2f) vs limit %.2f rad/s\n",
                 m.max_tilt_rate_rad_s, m.max_tilt_rate_eq8_rad_s, m.max_servo_rate_rad_s, m.tilt_rate_limit_rad_s);
   out += buf;
-  std::snprintf(buf, sizeof buf, "saturated %.1f %% of the time\n", 100.0 * m.saturated_fraction);
+  std::snprintf(buf, sizeof buf, "saturated %.1f %% of the time, mean rotor shaft power %.1f W\n",
+                100.0 * m.saturated_fraction, m.mean_rotor_power_W);
   out += buf;
   std::snprintf(buf, sizeof buf, "controller compute p50 %.3f ms, p99 %.3f ms, max %.3f ms, deadline misses %llu\n",
                 m.compute_ms.p50, m.compute_ms.p99, m.compute_ms.max,

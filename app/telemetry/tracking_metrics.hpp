@@ -35,6 +35,7 @@ struct RunMetrics {
   double max_servo_rate_rad_s{0.0};       // achieved by the servos
   double tilt_rate_limit_rad_s{0.0};
   double saturated_fraction{0.0};
+  double mean_rotor_power_W{0.0};         // Σ k_m ω³ of the commanded speeds, time mean
   Percentiles compute_ms;
   std::uint64_t deadline_misses{0};
   std::uint64_t state_samples_rejected{0};  // by the observer's gate (outliers, NaN)

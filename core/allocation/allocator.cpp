@@ -27,8 +27,25 @@ Allocator::Allocator(const PlatformGeometry& geometry) : g_(geometry), A_(alloca
   }
 }
 
+Allocator::Allocator(const PlatformGeometry& geometry, const AllocationParams& params) : Allocator(geometry) {
+  method_ = params.method;
+  if (method_ == AllocationMethod::kMinPower) min_power_.emplace(g_, A_, params.min_power);
+}
+
 void Allocator::set_previous_tilt(const std::array<double, kMaxTiltUnits>& tilt_rad) noexcept {
   prev_tilt_rad_ = tilt_rad;
+}
+
+double Allocator::saturation_scale(const AllocVector& X) const noexcept {
+  double scale = 1.0;
+  int c = 0;
+  for (int i = 0; i < g_.n_units; ++i) {
+    const TiltUnit& u = g_.units[static_cast<std::size_t>(i)];
+    const double T = u.tilt_locked ? std::abs(X(c)) : std::hypot(X(c), X(c + 1));
+    c += u.tilt_locked ? 1 : 2;
+    if (T > unit_thrust_max_N_[i]) scale = std::min(scale, unit_thrust_max_N_[i] / T);
+  }
+  return scale;
 }
 
 bool Allocator::allocate(const Wrench& w_in, const Vec6& wdot, AllocationResult& out) noexcept {
@@ -36,24 +53,29 @@ bool Allocator::allocate(const Wrench& w_in, const Vec6& wdot, AllocationResult&
   if (!finite(w)) return false;
   const Vec6 wd = finite(wdot) ? wdot : Vec6::Zero();
 
-  AllocVector X = A_pinv_ * w;  // (7)
-  const AllocVector Xdot = A_pinv_ * wd;  // (8)
+  const AllocVector X0 = A_pinv_ * w;  // (7)
+  AllocVector Xdot = A_pinv_ * wd;      // (8)
+  AllocVector X = X0;
+  if (min_power_) {
+    AllocVector step(X0.size());
+    if (min_power_->solve(X0, X, step)) {
+      Xdot += step / min_power_->params().period_s;  // the null-space motion's rate
+    } else {
+      ++min_power_fallbacks_;
+    }
+  }
 
   // Saturation: unit thrust is linear in w, so one scale keeps the wrench direction.
-  double scale = 1.0;
-  {
-    int c = 0;
-    for (int i = 0; i < g_.n_units; ++i) {
-      const TiltUnit& u = g_.units[static_cast<std::size_t>(i)];
-      double T = 0.0;
-      if (u.tilt_locked) {
-        T = std::abs(X(c));
-        c += 1;
-      } else {
-        T = std::hypot(X(c), X(c + 1));
-        c += 2;
-      }
-      if (T > unit_thrust_max_N_[i]) scale = std::min(scale, unit_thrust_max_N_[i] / T);
+  double scale = saturation_scale(X);
+  if (scale < 1.0 && min_power_) {
+    // The null space did not keep every unit under its maximum: of the two solutions the one
+    // that needs the smaller reduction (the pseudo-inverse's is the documented behaviour).
+    const double scale_pinv = saturation_scale(X0);
+    if (scale_pinv > scale) {
+      ++min_power_fallbacks_;
+      X = X0;
+      Xdot = A_pinv_ * wd;
+      scale = scale_pinv;
     }
   }
   out.saturated = scale < 1.0;
@@ -63,6 +85,7 @@ bool Allocator::allocate(const Wrench& w_in, const Vec6& wdot, AllocationResult&
   const double kf = g_.rotor.thrust_coeff_N_s2;
   const double w_min = g_.rotor.speed_min_rad_s;
   out.below_idle = false;
+  out.rotor_power_W = 0.0;
   int c = 0;
   int r = 0;
   for (int i = 0; i < g_.n_units; ++i) {
@@ -99,6 +122,7 @@ bool Allocator::allocate(const Wrench& w_in, const Vec6& wdot, AllocationResult&
     }
     if (speed > g_.rotor.speed_max_rad_s) speed = g_.rotor.speed_max_rad_s;  // rounding only
     for (int j = 0; j < u.rotors; ++j) out.rotor_speed_rad_s[static_cast<std::size_t>(r++)] = speed;
+    out.rotor_power_W += static_cast<double>(u.rotors) * g_.rotor.drag_coeff_Nm_s2 * speed * speed * speed;
   }
   out.wrench_achieved = forward(g_, out.tilt_rad.data(), out.rotor_speed_rad_s.data());
   return true;

@@ -185,7 +185,15 @@ std::string explicit_geometry_text() {
   std::string text = shipped_text();
   const auto a = text.find("  geometry:");
   const auto b = text.find("  rotor:");
-  return text.substr(0, a) + units + text.substr(b);
+  text = text.substr(0, a) + units + text.substr(b);
+  // ... with the min-power allocation and every one of its keys (the shipped file has none).
+  const std::string method = "    method: pseudo_inverse\n";
+  const auto m = text.find(method);
+  if (m == std::string::npos) return text;  // the key test then names the unread keys
+  return text.substr(0, m) +
+         "    method: min_power\n    min_power: {newton_iterations: 3, smoothing_N: 0.05, thrust_cap_fraction: 0.95,"
+         " cap_penalty_1_N: 100, null_tilt_rate_fraction: 0.5}\n" +
+         text.substr(m + method.size());
 }
 
 TEST(ConfigKeys, EveryDeclaredKeyIsReadByAParserAndEveryReadKeyIsDeclared) {

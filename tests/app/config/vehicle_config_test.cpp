@@ -63,6 +63,40 @@ TEST(VehicleConfig, ShippedConfigParsesIntoThePapersVehicle) {
     EXPECT_NO_THROW(parse_scenario(root, s)) << s;
 }
 
+TEST(VehicleConfig, AllocationMethodAndItsParametersParse) {
+  EXPECT_EQ(parse_vehicle(YamlNode::load_file(kShipped)).allocation.method, AllocationMethod::kPseudoInverse);
+  const std::string text =
+      edit(shipped_text(), "^    method: pseudo_inverse",
+           "    method: min_power\n    min_power: {newton_iterations: 5, smoothing_N: 0.1, thrust_cap_fraction: 0.9,"
+           " cap_penalty_1_N: 50, null_tilt_rate_fraction: 0.25}");
+  const VehicleConfig v = parse_vehicle(YamlNode::load_string(text, "test.yaml"));
+  EXPECT_EQ(v.allocation.method, AllocationMethod::kMinPower);
+  EXPECT_EQ(v.allocation.min_power.newton_iterations, 5);
+  EXPECT_DOUBLE_EQ(v.allocation.min_power.smoothing_N, 0.1);
+  EXPECT_DOUBLE_EQ(v.allocation.min_power.thrust_cap_fraction, 0.9);
+  EXPECT_DOUBLE_EQ(v.allocation.min_power.cap_penalty_1_N, 50.0);
+  EXPECT_DOUBLE_EQ(v.allocation.min_power.null_tilt_rate_fraction, 0.25);
+}
+
+TEST(VehicleConfig, BadAllocationSettingsAreNamed) {
+  expect_error(edit(shipped_text(), "^    method: pseudo_inverse", "    method: optimal"), "vehicle.allocation.method",
+               "one of pseudo_inverse|min_power, got 'optimal'");
+  expect_error(edit(shipped_text(), "^    method: pseudo_inverse",
+                    "    method: min_power\n    min_power: {null_tilt_rate_fraction: 2}"),
+               "vehicle.allocation.min_power.null_tilt_rate_fraction", "a number in [0.01, 1]");
+  expect_error(edit(shipped_text(), "^    method: pseudo_inverse",
+                    "    method: pseudo_inverse\n    min_power: {newton_iterations: 3}"),
+               "vehicle.allocation.min_power", "no min_power block with method pseudo_inverse");
+  // A fixed-rotor hexacopter has six columns and no null space to optimise over.
+  std::string fixed = edit(shipped_text(), "^    rotors_per_unit:", "    rotors_per_unit: 1");
+  fixed = edit(fixed, "^    spin:", "    spin: [1]\n    alternate_spin: true");
+  fixed = edit(fixed, "^    tilt_locked:", "    tilt_locked: true");
+  fixed = edit(fixed, "^    locked_angles_deg:", "    locked_angles_deg: [20, -20, 20, -20, 20, -20]");
+  fixed = edit(fixed, "^    force_N:", "    force_N: [10.0, 10.0, 50.0]");
+  fixed = edit(fixed, "^    method: pseudo_inverse", "    method: min_power");
+  expect_error(fixed, "vehicle.allocation.method", "no null space");
+}
+
 TEST(VehicleConfig, MissingKeyIsNamed) {
   expect_error(edit(shipped_text(), "^  mass_kg:", ""), "vehicle.mass_kg", "a value (key is missing)");
 }
