@@ -67,10 +67,20 @@ sim:
     inertia_scale: 1.10                  # plant inertia / model inertia
     thrust_coeff_scale: 1.0              # plant k_f / model k_f
     com_offset_m: [0.0, 0.0, 0.0]        # true CoM relative to the model's
+    # Attitude-dependent (rotor–airframe interference, issue 16): with γ the angle between body
+    # z and world z, Δf_B = (1 − cos γ)·tilt_force_B_N, Δτ_B = (1 − cos γ)·tilt_torque_B_Nm
+    # (the values at 90° of tilt; twice them upside down; 0 level). sim_hal/plant/plant_params.hpp
+    tilt_force_B_N: [0.0, 0.0, -3.0]     # thrust lost to downwash on the airframe
+    tilt_torque_B_Nm: [0.0, 0.2, 0.0]
+    # A world-force step at step_time_s (plant time = flight time of --scenario runs): the
+    # observer's settling test (docs/steep-attitude.md). Zero: no step.
+    step_time_s: 0.0
+    step_force_W_N: [0.0, 0.0, 0.0]
 
 # Scenarios for omav_sim --scenario NAME. type harmonic: each position axis and ZYX Euler
 # angle is offset + amplitude·sin(2π s / period), s the path phase that ramps from rest to
-# unit speed over ramp_s. type step: position then attitude steps from hover.
+# unit speed over ramp_s. type step: position then attitude steps from hover. type rotation:
+# see flip below.
 scenarios:
   figure8:                               # the paper's standard 6-DoF trajectory
     type: harmonic
@@ -108,6 +118,38 @@ scenarios:
     position_period_s: [10.0, 10.0, 10.0]
     euler_amplitude_rad: [0.0, 0.0, 0.0]
     euler_period_s: [10.0, 10.0, 10.0]
+  # Steep-attitude / omnidirectional scenarios (issue 16, docs/steep-attitude.md).
+  # The figure eight with ±60° of roll and pitch, at half the speed of figure8 (periods ×2):
+  # at figure8's periods the servos' 3 rad/s slew limit is exceeded and the vehicle is lost.
+  figure8-steep:
+    type: harmonic
+    duration_s: 60.0
+    ramp_s: 3.0
+    position_offset_m: [0.0, 0.0, 1.0]
+    position_amplitude_m: [1.0, 0.5, 0.0]
+    position_period_s: [20.0, 10.0, 20.0]
+    euler_amplitude_rad: [0.3, 1.0471975511965976, 1.0471975511965976]   # 60°
+    euler_period_s: [20.0, 8.0, 10.0]
+  # type rotation: hover at position_m; from start_s the attitude turns by angle_deg about the
+  # body axis axis_B within rotation_time_s (C³ septic profile, any attitude: no Euler angles).
+  # Both need the body force box widened (vehicle.wrench_limits.force_N x, y: 40 N < m g;
+  # docs/steep-attitude.md: --set vehicle.wrench_limits.force_N=[60.0,60.0,90.0]).
+  flip:                                  # one full turn about the body x axis (roll), in 12 s:
+    type: rotation                       # faster, the tilts outrun their 3 rad/s slew limit;
+    duration_s: 16.0                     # about body y the x-arm units must reverse thrust
+    position_m: [0.0, 0.0, 1.0]          # (a π tilt jump) at 90°: lost at any speed tried
+    axis_B: [1.0, 0.0, 0.0]
+    angle_deg: 360.0
+    start_s: 1.0
+    rotation_time_s: 12.0
+  hover-90:                              # pitch up to 90° in 3 s, then hover there
+    type: rotation
+    duration_s: 10.0
+    position_m: [0.0, 0.0, 1.0]
+    axis_B: [0.0, 1.0, 0.0]
+    angle_deg: 90.0
+    start_s: 1.0
+    rotation_time_s: 3.0
   step:
     type: step
     duration_s: 8.0
@@ -198,6 +240,14 @@ ekf:
   gate_recovery_samples: 5               # this many consecutive rejections = lock-out: re-inflate
                                          # P by the prior, fuse ungated until the gate passes again
   max_measurement_age_s: 0.05            # older samples: prediction only (counted late)
+  # Which filter (issue 16, docs/steep-attitude.md): rigid_body = the paper's (the allocation's
+  # wrench acts at once, disturbance_time_constant_s above); actuator_lag = the wrench acts
+  # through a first-order lag (rotor/servo, keep equal to sim.rotor_time_constant_s) and the
+  # filter uses the faster knob below (core/estimation/disturbance_ekf.hpp).
+  observer: rigid_body
+  actuator_lag:
+    time_constant_s: 0.02
+    disturbance_time_constant_s: 0.1
   process_noise:                         # √PSD of white noise on the model (unmodelled accel.)
     accel_m_s2_rt_s: 0.01
     ang_accel_rad_s2_rt_s: 0.02

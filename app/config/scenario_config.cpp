@@ -1,6 +1,7 @@
 #include "app/config/scenario_config.hpp"
 
 #include "core/reference/harmonic_reference.hpp"
+#include "core/reference/rotation_reference.hpp"
 #include "core/reference/step_reference.hpp"
 
 namespace omav::config {
@@ -23,7 +24,7 @@ Scenario parse_scenario(const YamlNode& root, const std::string& name) {
   Scenario sc;
   sc.name = name;
   sc.duration_s = s.positive("duration_s");
-  const std::string type = s.one_of("type", {"harmonic", "step"});
+  const std::string type = s.one_of("type", {"harmonic", "step", "rotation"});
   if (type == "harmonic") {
     HarmonicReferenceParams p;
     p.ramp_s = s.non_negative("ramp_s");
@@ -38,6 +39,18 @@ Scenario parse_scenario(const YamlNode& root, const std::string& name) {
       p.euler_rad[k] = {0.0, ea(k), ep[kk]};
     }
     sc.reference = std::make_unique<HarmonicReference>(p, "harmonic");
+  } else if (type == "rotation") {
+    // Hover in place, one smooth rotation about a body axis (rotation_reference.hpp).
+    RotationReferenceParams p;
+    p.p_W_m = s.vec3("position_m");
+    const Vec3 axis = s.vec3("axis_B");
+    if (!(axis.norm() > 1e-6)) s.fail("axis_B", "a non-zero rotation axis (body frame), e.g. [0, 1, 0]");
+    p.axis_B = axis.normalized();
+    constexpr double kDegToRad = 0.017453292519943295;
+    p.angle_rad = s.in_range("angle_deg", -720.0, 720.0) * kDegToRad;
+    p.start_s = s.non_negative("start_s");
+    p.rotation_time_s = s.positive("rotation_time_s");
+    sc.reference = std::make_unique<RotationReference>(p, "rotation");
   } else {
     StepReferenceParams p;
     p.start_p_W_m = s.vec3("start_position_m");
@@ -59,7 +72,9 @@ KeyField scenario_keys() {
                                               value("euler_amplitude_rad"), value("euler_period_s")}},
                                 {"step", {value("start_position_m"), value("position_step_time_s"),
                                           value("position_step_m"), value("attitude_step_time_s"),
-                                          value("attitude_step_euler_rad")}}})));
+                                          value("attitude_step_euler_rad")}},
+                                {"rotation", {value("position_m"), value("axis_B"), value("angle_deg"),
+                                              value("start_s"), value("rotation_time_s")}}})));
 }
 
 }  // namespace omav::config

@@ -42,6 +42,10 @@ sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, b
   const double inertia_scale = d.in_range("inertia_scale", 0.5, 2.0);
   const double kf_scale = d.in_range("thrust_coeff_scale", 0.5, 2.0);
   const Vec3 com = d.vec3("com_offset_m");
+  const Vec3 tilt_f = d.vec3("tilt_force_B_N");
+  const Vec3 tilt_t = d.vec3("tilt_torque_B_Nm");
+  const double step_t = d.non_negative("step_time_s");
+  const Vec3 step_f = d.vec3("step_force_W_N");
   p.gust.time_constant_s = gust_tc;
   if (disturbances) {
     p.force_disturbance_W_N = f;
@@ -51,6 +55,10 @@ sim::PlantParams parse_sim(const YamlNode& root, const VehicleConfig& vehicle, b
     p.mismatch.inertia_scale = inertia_scale;
     p.mismatch.thrust_coeff_scale = kf_scale;
     p.mismatch.com_offset_B_m = com;
+    p.tilt.force_B_N = tilt_f;
+    p.tilt.torque_B_Nm = tilt_t;
+    p.step.time_s = step_t;
+    p.step.force_W_N = step_f;
   }
   return p;
 }
@@ -67,7 +75,9 @@ KeyField sim_keys() {
                       key("disturbance", mapping({value("force_W_N"), value("torque_B_Nm"), value("gust_std_N"),
                                                   value("gust_time_constant_s"), value("mass_scale"),
                                                   value("inertia_scale"), value("thrust_coeff_scale"),
-                                                  value("com_offset_m")}))}));
+                                                  value("com_offset_m"), value("tilt_force_B_N"),
+                                                  value("tilt_torque_B_Nm"), value("step_time_s"),
+                                                  value("step_force_W_N")}))}));
 }
 
 }  // namespace omav::config

@@ -192,11 +192,13 @@ void FlightStep::fill_log(double t_flight, const AllocationTickResult& r, LogSam
   const ReferencePoint rp = mode_.reference().evaluate(t_flight);
   s.p_ref_W_m = rp.p_W_m;
   s.euler_ref_rad = euler_zyx(rp.q_WB);
+  s.q_ref_WB = rp.q_WB;
   s.v_ref_W_m_s = rp.v_W_m_s;
   s.w_ref_B_rad_s = rp.w_B_rad_s;
   const RigidBodyState& x = raw_.x;  // the newest sample received (a shell may apply truth)
   s.p_W_m = x.p_W_m;
   s.euler_rad = euler_zyx(x.q_WB);
+  s.q_WB = x.q_WB;
   s.v_W_m_s = x.v_W_m_s();
   s.w_B_rad_s = x.w_B_rad_s;
   s.wrench_cmd = r.w_cmd.stacked();

@@ -15,6 +15,8 @@ struct LogSample {
   double t_s{0.0};                    // flight time (s since take-off)
   Vec3 p_ref_W_m, euler_ref_rad;      // reference position, ZYX Euler [yaw pitch roll]
   Vec3 p_W_m, euler_rad;              // state (the plant's truth where there is one)
+  Quat q_ref_WB{Quat::Identity()};    // reference and state attitude (the Euler angles above
+  Quat q_WB{Quat::Identity()};        // are singular at ±90° pitch; metrics use these)
   Vec3 v_ref_W_m_s, v_W_m_s;
   Vec3 w_ref_B_rad_s, w_B_rad_s;
   Vec6 wrench_cmd{Vec6::Zero()};      // [f_B τ_B] commanded to the allocation
@@ -51,6 +53,7 @@ inline Vec6 stacked(const Disturbance& d) noexcept {
 inline void apply_truth(LogSample& s, const PlantTruth& t) noexcept {
   s.p_W_m = t.x.p_W_m;
   s.euler_rad = euler_zyx(t.x.q_WB);
+  s.q_WB = t.x.q_WB;
   s.v_W_m_s = t.x.v_W_m_s();
   s.w_B_rad_s = t.x.w_B_rad_s;
   s.tilt_rad = t.tilt_rad;

@@ -282,6 +282,8 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   m.compute_ms = telemetry::percentiles(compute_ms);
   m.deadline_misses = deadline_misses;
   m.state_samples_rejected = run.state_rejected;
+  m.twist_nis_over_gate = run.status.alloc.observer.twist_over_gate;
+  m.twist_nis_max = run.status.alloc.observer.twist_nis_max;
   return run;
 }
 

@@ -11,7 +11,7 @@ namespace omav::telemetry {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;  // as tracking_metrics.cpp
-constexpr int kSeries = 6;                                     // x y z yaw pitch roll
+constexpr int kSeries = 7;                                     // x y z yaw pitch roll angle
 }  // namespace
 
 TrackingAccumulator::~TrackingAccumulator() {
@@ -35,6 +35,7 @@ void TrackingAccumulator::add(const LogSample& x) {
     e[k] = x.p_W_m(k) - x.p_ref_W_m(k);
     e[3 + k] = wrap_pi(x.euler_rad(k) - x.euler_ref_rad(k)) * kRadToDeg;
   }
+  e[6] = attitude_error_angle_rad(x.q_ref_WB, x.q_WB) * kRadToDeg;
   if (f_ == nullptr || std::fwrite(e, sizeof(double), kSeries, f_) != kSeries) ++write_errors_;
   if (n_ == 0) t_first_ = x.t_s;
   t_last_ = x.t_s;
@@ -61,7 +62,7 @@ void TrackingAccumulator::finish(RunMetrics& m) {
         throw std::runtime_error("error series: short read at sample " + std::to_string(i));
       e[i] = row[k];
     }
-    (k < 3 ? m.position[k] : m.attitude[k - 3]) = axis_stats(e);
+    (k < 3 ? m.position[k] : k < 6 ? m.attitude[k - 3] : m.attitude_angle) = axis_stats(e);
   }
   m.max_tilt_rate_rad_s = std::max(m.max_tilt_rate_rad_s, max_tilt_rate_);
   m.max_tilt_rate_eq8_rad_s = std::max(m.max_tilt_rate_eq8_rad_s, max_tilt_rate_eq8_);

@@ -53,13 +53,14 @@ Percentiles percentiles(std::vector<double> v) {
 
 void compute_tracking(const RunLog& log, int n_units, RunMetrics& m) {
   const auto& s = log.samples();
-  std::vector<double> ep[3], ea[3];
+  std::vector<double> ep[3], ea[3], eang;
   std::size_t saturated = 0;
   for (const LogSample& x : s) {
     for (int k = 0; k < 3; ++k) {
       ep[k].push_back(x.p_W_m(k) - x.p_ref_W_m(k));
       ea[k].push_back(wrap_pi(x.euler_rad(k) - x.euler_ref_rad(k)) * kRadToDeg);
     }
+    eang.push_back(attitude_error_angle_rad(x.q_ref_WB, x.q_WB) * kRadToDeg);
     if (x.saturated) ++saturated;
     m.max_tilt_rate_rad_s = std::max(m.max_tilt_rate_rad_s, x.tilt_cmd_rate_rad_s);
     for (int i = 0; i < n_units; ++i) {
@@ -72,6 +73,7 @@ void compute_tracking(const RunLog& log, int n_units, RunMetrics& m) {
     m.position[k] = axis_stats(ep[k]);
     m.attitude[k] = axis_stats(ea[k]);
   }
+  m.attitude_angle = axis_stats(eang);
   m.samples = s.size();
   m.saturated_fraction = s.empty() ? 0.0 : static_cast<double>(saturated) / static_cast<double>(s.size());
   m.duration_s = s.empty() ? 0.0 : s.back().t_s - s.front().t_s;
@@ -96,6 +98,9 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   j["position_iqr_m"] = pos(&AxisStats::iqr);
   j["attitude_iqr_deg"] = att(&AxisStats::iqr);
   j["position_max_abs_m"] = pos(&AxisStats::max_abs);
+  j["attitude_error_angle_deg"] = {{"rmse", m.attitude_angle.rmse},
+                                   {"median", m.attitude_angle.median_abs},
+                                   {"max", m.attitude_angle.max_abs}};
   j["attitude_max_abs_deg"] = att(&AxisStats::max_abs);
   j["max_tilt_rate_rad_s"] = m.max_tilt_rate_rad_s;
   j["max_tilt_rate_eq8_rad_s"] = m.max_tilt_rate_eq8_rad_s;
@@ -105,6 +110,7 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   j["compute_ms"] = {{"p50", m.compute_ms.p50}, {"p99", m.compute_ms.p99}, {"max", m.compute_ms.max}};
   j["deadline_misses"] = m.deadline_misses;
   j["state_samples_rejected"] = m.state_samples_rejected;
+  j["observer_twist_nis"] = {{"over_gate", m.twist_nis_over_gate}, {"max", m.twist_nis_max}};
   j["duration_s"] = m.duration_s;
   j["samples"] = m.samples;
   std::ofstream f(path);
@@ -132,10 +138,16 @@ std::string format_table(const RunMetrics& m) {
     std::snprintf(buf, sizeof buf, "%-11s %11.3f %10.3f %10.3f %10.3f\n", an[k], a.median_abs, a.iqr, a.rmse, a.max_abs);
     out += buf;
   }
+  std::snprintf(buf, sizeof buf, "%-11s %11.3f %10.3f %10.3f %10.3f   (geodesic |Log(q_ref^-1 q)|)\n", "angle [deg]",
+                m.attitude_angle.median_abs, m.attitude_angle.iqr, m.attitude_angle.rmse, m.attitude_angle.max_abs);
+  out += buf;
   std::snprintf(buf, sizeof buf, "max tilt rate %.2f rad/s (commanded; eq. 8: %.2f; servo: %.2f) vs limit %.2f rad/s\n",
                 m.max_tilt_rate_rad_s, m.max_tilt_rate_eq8_rad_s, m.max_servo_rate_rad_s, m.tilt_rate_limit_rad_s);
   out += buf;
   std::snprintf(buf, sizeof buf, "saturated %.1f %% of the time\n", 100.0 * m.saturated_fraction);
+  out += buf;
+  std::snprintf(buf, sizeof buf, "observer twist NIS above the gate %llu times, max %.1f\n",
+                static_cast<unsigned long long>(m.twist_nis_over_gate), m.twist_nis_max);
   out += buf;
   std::snprintf(buf, sizeof buf, "controller compute p50 %.3f ms, p99 %.3f ms, max %.3f ms, deadline misses %llu\n",
                 m.compute_ms.p50, m.compute_ms.p99, m.compute_ms.max,

@@ -17,6 +17,11 @@ struct AxisStats {
   double max_abs{0.0};
 };
 
+/// Geodesic angle between two attitudes, |Log(q_ref⁻¹ ⊗ q)| in [0, π] (rad).
+inline double attitude_error_angle_rad(const Quat& q_ref_WB, const Quat& q_WB) noexcept {
+  return quat_log(q_ref_WB.conjugate() * q_WB).norm();
+}
+
 /// Statistics of a signed error series (empty → zeros).
 AxisStats axis_stats(std::vector<double> e);
 
@@ -30,6 +35,9 @@ struct RunMetrics {
   std::string disturbance{"default"};   // default|off
   AxisStats position[3];   // x y z [m]
   AxisStats attitude[3];   // yaw pitch roll [deg]
+  // Geodesic attitude error |Log(q_ref⁻¹ ⊗ q)| [deg]: valid at any attitude (the Euler-angle
+  // errors above are meaningless near ±90° pitch); iqr is of the (unsigned) angle.
+  AxisStats attitude_angle;
   double max_tilt_rate_rad_s{0.0};        // demanded (commanded) tilt slew rate
   double max_tilt_rate_eq8_rad_s{0.0};    // from eq. (8)
   double max_servo_rate_rad_s{0.0};       // achieved by the servos
@@ -38,6 +46,8 @@ struct RunMetrics {
   Percentiles compute_ms;
   std::uint64_t deadline_misses{0};
   std::uint64_t state_samples_rejected{0};  // by the observer's gate (outliers, NaN)
+  std::uint64_t twist_nis_over_gate{0};     // observer twist innovations above its gate
+  double twist_nis_max{0.0};                // largest twist NIS (ObserverHealth)
   double duration_s{0.0};
   std::uint64_t samples{0};
 };

@@ -16,6 +16,12 @@ struct ObserverHealth {
   std::uint64_t rejected{0};  // samples refused: gate (outlier), NaN or numeric failure
   std::uint64_t late{0};      // samples refused as older than the observer's age limit
   std::uint64_t resyncs{0};   // samples taken as they are after a gap (resync)
+  // Twist innovations (eq. 19) of the samples offered: how many had a normalised innovation
+  // squared above the gate (rejected, or fused ungated in a recovery), and the largest NIS.
+  // How meaningful the twist gate is: a model without actuator dynamics exceeds it after
+  // abrupt command changes (docs/steep-attitude.md). 0 for observers without a gate.
+  std::uint64_t twist_over_gate{0};
+  double twist_nis_max{0.0};
 };
 
 class DisturbanceObserver {

@@ -147,6 +147,7 @@ void DisturbanceEkf::reset(const RigidBodyState& x0, const Disturbance& d0) noex
   pose_ch_ = Channel{};
   twist_ch_ = Channel{};
   last_wrench_ = hover_wrench(model_, x_.x.q_WB);
+  w_act_ = last_wrench_;
   measured_since_predict_ = true;
   nis_pose_ = nis_twist_ = 0.0;
   counters_ = EkfCounters{};
@@ -160,6 +161,7 @@ bool DisturbanceEkf::resync(const RigidBodyState& x) noexcept {
   }
   x_.x = x;
   x_.x.q_WB.normalize();
+  w_act_ = last_wrench_;  // across the gap the actuators settled on the held command
   const Eigen::Matrix<double, 6, 6> P_dd = P_.bottomRightCorner<6, 6>();
   P_.setZero();
   P_.diagonal().head<12>() = prior_var_.head<12>();
@@ -190,6 +192,10 @@ void DisturbanceEkf::predict(const Wrench& w_cmd_B, double dt_s) noexcept {
   const double h = dt_s / n;
   EkfNominal x = x_;
   Mat18 P = P_;
+  Wrench w_act = w_act_;
+  const double tau_a = params_.actuator_time_constant_s;
+  const double decay = tau_a > 0.0 ? std::exp(-h / tau_a) : 0.0;
+  const double mean_gain = tau_a > 0.0 ? tau_a / h * (1.0 - decay) : 0.0;
   for (int i = 0; i < n; ++i) {
     // Q_d = ∫₀ʰ e^{As} Q_c e^{Aᵀs} ds to third order in h (exact for the integrator chains
     // p←v, θ←w, v←Δf, w←Δτ): Q_c h + (M + Mᵀ) h²/2 + (A M + (A M)ᵀ + 2 M Aᵀ) h³/6, M = A Q_c.
@@ -199,8 +205,15 @@ void DisturbanceEkf::predict(const Wrench& w_cmd_B, double dt_s) noexcept {
     const Mat18 MAt = M * A.transpose();
     const Mat18 Qd = Qc_ * h + (M + M.transpose()) * (0.5 * h * h) +
                      (AM + AM.transpose() + 2.0 * MAt) * (h * h * h / 6.0);
+    // Actuator lag (header): the mean of u_a over the sub-step drives eq. (4)-(5).
+    Wrench w_mean = last_wrench_;
+    if (tau_a > 0.0) {
+      const Vec6 u = last_wrench_.stacked(), ua = w_act.stacked();
+      w_mean = Wrench::from_stacked(u + (ua - u) * mean_gain);
+      w_act = Wrench::from_stacked(u + (ua - u) * decay);
+    }
     Mat18 F;
-    x = ekf_process_step(model_, x, last_wrench_, h, &F);
+    x = ekf_process_step(model_, x, w_mean, h, &F);
     P = F * P * F.transpose() + Qd;
   }
   P = (0.5 * (P + P.transpose())).eval();  // eval(): no transpose aliasing
@@ -211,6 +224,7 @@ void DisturbanceEkf::predict(const Wrench& w_cmd_B, double dt_s) noexcept {
   }
   x_ = x;
   P_ = P;
+  w_act_ = tau_a > 0.0 ? w_act : last_wrench_;
   ++counters_.predictions;
   if (!measured_since_predict_) ++counters_.predictions_only;
   measured_since_predict_ = false;

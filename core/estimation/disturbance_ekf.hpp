@@ -17,6 +17,14 @@
 // gate lock-out recovery after gate_recovery_samples consecutive rejections (ekf_params.hpp).
 // Tuning knob: DisturbanceEkfParams::disturbance_time_constant_s, see ekf_params.hpp.
 //
+// Actuator dynamics (issue 16, DisturbanceEkfParams::actuator_time_constant_s τ_a > 0): the
+// wrench acting on the body is not the input u but a lagged copy u_a, u̇_a = (u − u_a)/τ_a
+// (the rotor-speed and servo first-order lags; thrust ∝ ω² lags like ω to first order).
+// u_a is a deterministic function of the inputs, so it is propagated outside the error state:
+// over a sub-step h with u held, u_a(h) = u + (u_a(0) − u) e^{−h/τ_a} exactly, and the RK4
+// step uses its mean over the sub-step, ū_a = u + (u_a(0) − u) (τ_a/h)(1 − e^{−h/τ_a}). With
+// τ_a = 0 the filter is the paper's (u acts at once). Servo slew-rate limits are not modelled.
+//
 // predict()/update_*() are noexcept, never allocate, never block; fixed-size Eigen only.
 // Not thread-safe: one owner (the 200 Hz allocation step) calls everything.
 #include <Eigen/Core>
@@ -104,6 +112,8 @@ class DisturbanceEkf {
   EkfUpdateResult update_twist(const Vec3& v_B_m_s, const Vec3& w_B_rad_s) noexcept;
 
   const EkfNominal& nominal() const noexcept { return x_; }
+  /// The wrench the model applies to the body now: u_a (τ_a > 0) or the last input.
+  const Wrench& acting_wrench() const noexcept { return w_act_; }
   const RigidBodyState& state() const noexcept { return x_.x; }
   /// The estimate the NMPC takes as its disturbance parameters (eq. 11).
   const Disturbance& disturbance() const noexcept { return x_.d; }
@@ -136,6 +146,7 @@ class DisturbanceEkf {
   EkfNominal x_;
   Mat18 P_{Mat18::Identity()};
   Wrench last_wrench_;
+  Wrench w_act_;  // u_a: the lagged wrench acting on the body (= last_wrench_ without the lag)
   bool measured_since_predict_{false};
   double nis_pose_{0.0};
   double nis_twist_{0.0};

@@ -10,6 +10,11 @@ bool EkfObserver::update(const RigidBodyState& z) noexcept {
   const auto fused = [](EkfUpdateResult r) {
     return r == EkfUpdateResult::kAccepted || r == EkfUpdateResult::kAcceptedRecovery;
   };
+  if (twist != EkfUpdateResult::kRejectedNaN && twist != EkfUpdateResult::kRejectedNumeric) {
+    const double nis = ekf_.last_nis_twist();
+    if (nis > ekf_.gate_threshold()) ++health_.twist_over_gate;
+    if (nis > health_.twist_nis_max) health_.twist_nis_max = nis;
+  }
   pose_ok_ = fused(pose);
   const bool ok = pose_ok_ && fused(twist);
   ++(ok ? health_.accepted : health_.rejected);

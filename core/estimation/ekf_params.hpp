@@ -41,6 +41,12 @@ struct DisturbanceEkfParams {
   // gate until a sample passes the gate again. Isolated outliers are still rejected.
   int gate_recovery_samples{5};
 
+  // Actuator dynamics in the process model (issue 16): 0 = none (the paper's filter: the
+  // allocation's wrench acts at once). > 0: the wrench acting on the body follows the
+  // allocation's wrench through a first-order lag of this time constant (the rotor-speed and
+  // servo lags; config ekf.observer: actuator_lag), see disturbance_ekf.hpp.
+  double actuator_time_constant_s{0.0};
+
   // A state measurement older than this (relative to the filter time) is late: prediction only.
   double max_measurement_age_s{0.05};
 

@@ -60,7 +60,12 @@ Wrench Plant::actuator_wrench() const noexcept {
 }
 
 Disturbance Plant::disturbance() const noexcept {
-  return {p_.force_disturbance_W_N + gust_W_N_, p_.torque_disturbance_B_Nm};
+  // Constant + gust + step (world force), constant (body torque), plus the attitude-dependent
+  // term of plant_params.hpp: Δf_B = (1 − cos γ) F_B rotated into the world, Δτ_B = (1 − cos γ) T_B.
+  const double k = tilt_factor(x_.q_WB);
+  Vec3 f_W = p_.force_disturbance_W_N + gust_W_N_ + x_.q_WB * (k * p_.tilt.force_B_N);
+  if (t_s_ >= p_.step.time_s) f_W += p_.step.force_W_N;
+  return {f_W, p_.torque_disturbance_B_Nm + k * p_.tilt.torque_B_Nm};
 }
 
 void Plant::step() noexcept {

@@ -3,7 +3,8 @@
 // first-order lag and limits, tilt servos with lag and a slew-rate limit, the wrench computed
 // from the actual rotor speeds and tilt angles through the true geometry (with optional model
 // mismatch and CoM offset), external disturbances (constant world force, constant body
-// torque, Ornstein-Uhlenbeck gusts) and noisy pose/twist samples. Deterministic per seed.
+// torque, Ornstein-Uhlenbeck gusts, a force step, an attitude-dependent term: plant_params.hpp)
+// and noisy pose/twist samples. Deterministic per seed.
 // Optionally a ground (PlantParams::ground.enabled; contact model in ground.hpp); without it
 // the vehicle flies in free space and falls through any height. step() is noexcept and
 // allocation-free.
@@ -52,7 +53,8 @@ class Plant {
   const std::array<double, kMaxTiltUnits>& tilt_rad() const noexcept { return tilt_rad_; }
   const std::array<double, kMaxTiltUnits>& tilt_rate_rad_s() const noexcept { return tilt_rate_rad_s_; }
   const std::array<double, kMaxRotors>& rotor_speed_rad_s() const noexcept { return rotor_rad_s_; }
-  /// The external disturbance acting now (constant + gust), as the EKF models it.
+  /// The external disturbance acting now (constant + gust + step + tilt term), as the EKF
+  /// models it (Δf in the world frame, Δτ in the body frame).
   Disturbance disturbance() const noexcept;
   const PlantParams& params() const noexcept { return p_; }
   const RigidBodyParams& true_body() const noexcept { return body_; }

@@ -19,6 +19,29 @@ struct GustParams {
   double time_constant_s{1.0};     // Ornstein-Uhlenbeck correlation time
 };
 
+/// Attitude-dependent disturbance (issue 16): rotor–airframe interference and airframe
+/// aerodynamics that grow as the vehicle tilts away from level. With γ the angle between the
+/// body z axis and the world z axis (cos γ = e_zᵀ R_WB e_z, 1 level, 0 at 90° of tilt, −1
+/// upside down), the plant adds, in the body frame,
+///   Δf_B = (1 − cos γ) F_B,   Δτ_B = (1 − cos γ) T_B,
+/// i.e. F_B and T_B at 90° of tilt, twice that inverted, zero level.
+struct TiltDisturbance {
+  Vec3 force_B_N{Vec3::Zero()};    // F_B  (sim.disturbance.tilt_force_B_N)
+  Vec3 torque_B_Nm{Vec3::Zero()};  // T_B  (sim.disturbance.tilt_torque_B_Nm)
+};
+
+/// A step of the world force at step_time_s (plant time; sim.disturbance.step_*): the test
+/// input of the observer's settling time.
+struct ForceStep {
+  double time_s{0.0};
+  Vec3 force_W_N{Vec3::Zero()};
+};
+
+/// (1 − cos γ) of TiltDisturbance for attitude q_WB.
+inline double tilt_factor(const Quat& q_WB) noexcept {
+  return 1.0 - (q_WB * Vec3::UnitZ()).z();
+}
+
 struct SensorNoise {
   double position_m{0.0};
   double attitude_rad{0.0};
@@ -44,6 +67,8 @@ struct PlantParams {
   Vec3 force_disturbance_W_N{Vec3::Zero()};
   Vec3 torque_disturbance_B_Nm{Vec3::Zero()};
   GustParams gust;
+  TiltDisturbance tilt;
+  ForceStep step;
   SensorNoise noise;
   GroundParams ground;                  // off by default: the vehicle flies in free space
   double rotor_time_constant_s{0.02};   // first-order lag of rotor speed

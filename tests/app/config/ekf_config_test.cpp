@@ -31,6 +31,10 @@ ekf:
     rate_rad_s: 0.03
     force_N: 4.0
     torque_Nm: 0.6
+  observer: rigid_body
+  actuator_lag:
+    time_constant_s: 0.03
+    disturbance_time_constant_s: 0.12
 )";
 
 using test::replace;
@@ -61,6 +65,20 @@ TEST(EkfConfig, ParsesEveryFieldAndConvertsDegrees) {
   EXPECT_DOUBLE_EQ(p.init_torque_std_Nm, 0.6);
 }
 
+TEST(EkfConfig, ObserverSwitchSelectsTheActuatorLagModelAndItsOwnKnob) {
+  const DisturbanceEkfParams rb = parse_ekf(YamlNode::load_string(kGood, "test.yaml"));
+  EXPECT_EQ(rb.actuator_time_constant_s, 0.0);  // the paper's filter: no actuator model
+  EXPECT_DOUBLE_EQ(rb.disturbance_time_constant_s, 0.3);
+  const DisturbanceEkfParams lag = parse_ekf(
+      YamlNode::load_string(replace(kGood, "observer: rigid_body", "observer: actuator_lag"), "test.yaml"));
+  EXPECT_DOUBLE_EQ(lag.actuator_time_constant_s, 0.03);
+  EXPECT_DOUBLE_EQ(lag.disturbance_time_constant_s, 0.12);
+  expect_error(replace(kGood, "observer: rigid_body", "observer: fast"), "ekf.observer", "rigid_body");
+  // The unselected block is still validated (a typo does not wait for the switch).
+  expect_error(replace(kGood, "time_constant_s: 0.03", "time_constant_s: 3"), "ekf.actuator_lag.time_constant_s",
+               "in [0.001, 1]");
+}
+
 TEST(EkfConfig, ShippedConfigParsesAndMatchesTheSimulatedSensorNoise) {
   const YamlNode root = YamlNode::load_file(std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml");
   const DisturbanceEkfParams p = parse_ekf(root);
@@ -71,6 +89,9 @@ TEST(EkfConfig, ShippedConfigParsesAndMatchesTheSimulatedSensorNoise) {
   EXPECT_DOUBLE_EQ(p.velocity_std_m_s, n.number("velocity_m_s"));
   EXPECT_DOUBLE_EQ(p.rate_std_rad_s, n.number("rate_rad_s"));
   EXPECT_DOUBLE_EQ(p.nominal_measurement_rate_hz, root.child("sim").number("state_rate_hz"));
+  // The actuator-lag observer models the simulated rotor lag.
+  EXPECT_DOUBLE_EQ(root.child("ekf").child("actuator_lag").number("time_constant_s"),
+                   root.child("sim").number("rotor_time_constant_s"));
 }
 
 TEST(EkfConfig, MissingSectionOrSubsection) {

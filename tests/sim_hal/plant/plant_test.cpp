@@ -53,6 +53,51 @@ TEST(Plant, ConstantWorldForceAcceleratesAtForceOverMass) {
   EXPECT_NEAR(plant.state().p_W_m.x(), 0.5 * 0.9 / 4.5, 1e-9);
 }
 
+TEST(Plant, TiltDisturbanceHasTheHandDerivedValueAtSixtyDegreesOfPitchAndUpsideDown) {
+  PlantParams p = params();
+  p.force_disturbance_W_N = Vec3(1.0, 0.0, 0.0);
+  p.torque_disturbance_B_Nm = Vec3(0.0, 0.0, 0.5);
+  p.tilt.force_B_N = Vec3(0.0, 0.0, -3.0);
+  p.tilt.torque_B_Nm = Vec3(0.0, 0.2, 0.0);
+  Plant plant(p);
+  RigidBodyState x;
+  // Level: no tilt term, only the constant ones.
+  plant.reset(x);
+  EXPECT_NEAR((plant.disturbance().df_W_N - Vec3(1.0, 0.0, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((plant.disturbance().dtau_B_Nm - Vec3(0.0, 0.0, 0.5)).norm(), 0.0, 1e-15);
+  // 60° of pitch: cos γ = ½, Δf_B = ½ (0, 0, −3) = (0, 0, −1.5); R_y(60°) maps body z to
+  // (sin 60°, 0, cos 60°) in the world: Δf_W = −1.5 (0.8660, 0, 0.5) = (−1.2990, 0, −0.75).
+  x.q_WB = Quat(Eigen::AngleAxisd(M_PI / 3.0, Vec3::UnitY()));
+  plant.reset(x);
+  const Disturbance d = plant.disturbance();
+  EXPECT_NEAR(d.df_W_N.x(), 1.0 - 1.5 * std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_NEAR(d.df_W_N.y(), 0.0, 1e-12);
+  EXPECT_NEAR(d.df_W_N.z(), -0.75, 1e-12);
+  EXPECT_NEAR((d.dtau_B_Nm - Vec3(0.0, 0.1, 0.5)).norm(), 0.0, 1e-12);
+  // Upside down (180° of roll): cos γ = −1, twice the 90° values; body z is world −z, so the
+  // body force (0, 0, −6) is +6 N up in the world.
+  x.q_WB = Quat(Eigen::AngleAxisd(M_PI, Vec3::UnitX()));
+  plant.reset(x);
+  EXPECT_NEAR((plant.disturbance().df_W_N - Vec3(1.0, 0.0, 6.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((plant.disturbance().dtau_B_Nm - Vec3(0.0, 0.4, 0.5)).norm(), 0.0, 1e-12);
+}
+
+TEST(Plant, ForceStepActsFromItsTimeOn) {
+  PlantParams p = params();
+  p.step.time_s = 0.5;
+  p.step.force_W_N = Vec3(0.0, 4.5, 0.0);
+  Plant plant(p);
+  plant.set_command(command_for(p.geometry, hover_wrench(p.body, Quat::Identity())));
+  for (int k = 0; k < 499; ++k) plant.step();
+  EXPECT_EQ(plant.disturbance().df_W_N.norm(), 0.0);
+  EXPECT_NEAR(plant.state().p_W_m.y(), 0.0, 1e-12);
+  for (int k = 0; k < 1001; ++k) plant.step();
+  // From t = 0.5 s on: y = ½ (F/m) (t − 0.5)² = ½ · 1 m/s² · 1 s² after 1.5 s (the step acts
+  // on the RK4 step that starts at 0.5 s: exact for a constant force).
+  EXPECT_NEAR(plant.disturbance().df_W_N.y(), 4.5, 1e-15);
+  EXPECT_NEAR(plant.state().p_W_m.y(), 0.5, 1e-9);
+}
+
 TEST(Plant, MassMismatchMakesTheModelHoverWrenchSink) {
   PlantParams p = params();
   p.mismatch.mass_scale = 1.05;
