@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/omav_sim/sim_runner.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 namespace omav::simrun {
 namespace {
@@ -120,6 +121,32 @@ TEST(ObserverStep, TheActuatorModelItselfMakesTheFilterFasterAtTheSameKnob) {
   ASSERT_TRUE(std::isfinite(rb_fast.settle_s));
   ASSERT_TRUE(std::isfinite(lag.settle_s));
   EXPECT_LE(1.5 * lag.settle_s, rb_fast.settle_s);
+}
+
+TEST(ObserverStep, ActuatorLagObserverFliesTheFlipWithoutTouchingTheHeap) {
+  // The flip (360° about body x in 12 s, docs/steep-attitude.md: with the widened force box)
+  // with the actuator-lag observer: the loop (observer predict/update included) stays
+  // heap-free, and the turn is tracked (bounds well above the measured 5 mm / 0.21°).
+  config::YamlNode root = config::YamlNode::load_file(kConfig);
+  root.set_override("ekf.observer=actuator_lag");
+  root.set_override("vehicle.wrench_limits.force_N=[60.0,60.0,90.0]");
+  SimOptions o;
+  o.scenario = "flip";
+  o.controller = "nmpc-ekf";
+  struct Ctx {
+    std::size_t start{0}, count{0};
+  } ctx;
+  auto hook = [](bool begin, void* p) {
+    auto* c = static_cast<Ctx*>(p);
+    if (begin) c->start = test::heap_allocations();
+    else c->count = test::heap_allocations() - c->start;
+  };
+  const SimRun run = run_simulation(root, o, hook, &ctx);
+  EXPECT_EQ(ctx.count, 0u);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(run.metrics.position[k].rmse, 0.02) << k;
+  EXPECT_LT(run.metrics.attitude_angle.rmse, 1.0);
+  EXPECT_LT(run.metrics.attitude_angle.max_abs, 3.0);
+  EXPECT_EQ(run.status.alloc.pd_ticks, 0u);
 }
 
 }  // namespace
