@@ -142,6 +142,8 @@ scenarios:
     angle_deg: 360.0
     start_s: 1.0
     rotation_time_s: 12.0
+  # hover-90 is marginal: at 90° the x-arm units carry ~0 thrust and their tilt is undefined;
+  # it holds with the default disturbances (the tilt term loads them), lost with them off.
   hover-90:                              # pitch up to 90° in 3 s, then hover there
     type: rotation
     duration_s: 10.0
