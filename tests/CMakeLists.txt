@@ -29,6 +29,7 @@ set(OMAV_TEST_LIBS_app omav_app_libs)
 # disturb each other's timing, and the cpu-freeze fault holds CPU0 for 100 ms.
 set(OMAV_TEST_RESOURCE_LOCK_app_runtime_omav_fc_omav_fc_test rt_cpus)
 set(OMAV_TEST_RESOURCE_LOCK_app_runtime_omav_fc_omav_fc_operator_test rt_cpus)
+set(OMAV_TEST_RESOURCE_LOCK_app_runtime_omav_fc_omav_fc_dds_test rt_cpus)
 
 # omav_add_gtest(<source> <libs...>): one executable per test file.
 function(omav_add_gtest src)
@@ -94,6 +95,9 @@ set(OMAV_TEST_LIBS_app_trajectory omav_trajectory)
 set(OMAV_TEST_LIBS_app_ops omav_ops omav_config)
 file(GLOB_RECURSE _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*_test.cpp)
 foreach(_t ${_tests})
+  if(_t MATCHES "_dds_test\\.cpp$" AND NOT TARGET omav_dds)
+    continue()  # omav_fc over DDS: needs drivers/dds (absent with OMAV_DDS=OFF)
+  endif()
   file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR}/app ${_t})
   string(REGEX REPLACE "/.*" "" _sub ${_rel})
   if(DEFINED OMAV_TEST_LIBS_app_${_sub})

@@ -28,7 +28,8 @@ bool parse_number(const std::string& text, double& out) {
 int FaultPlan::count() const noexcept {
   int n = 0;
   for (double t : {state_stale_at_s, state_nan_at_s, state_jump_at_s, state_attitude_at_s, state_future_at_s,
-                   state_past_at_s, cpu_freeze_at_s, actuator_error_at_s, nmpc_fail_at_s})
+                   state_past_at_s, cpu_freeze_at_s, actuator_error_at_s, nmpc_fail_at_s,
+                   odometry_vanish_at_s})
     if (t >= 0.0) ++n;
   return n;
 }
@@ -38,7 +39,8 @@ const char* fault_help() noexcept {
          "state-nan@T[:SAMPLES] (default: all from T), state-jump@T[:METRES] (2 samples, default 10), "
          "state-attitude@T[:DEGREES] (2 samples, default 90), state-future@T[:S] / state-past@T[:S] (one sample "
          "stamped S s off, default 3600, then silence), cpu-freeze@T[:MS] (default 100), "
-         "actuator-error@T, nmpc-fail@T";
+         "actuator-error@T, nmpc-fail@T, odometry-vanish@T (omav_fc --hal sim --state dds: the mocap's DDS "
+         "publisher is deleted)";
 }
 
 void add_fault(const std::string& spec, FaultPlan& plan) {
@@ -96,10 +98,13 @@ void add_fault(const std::string& spec, FaultPlan& plan) {
   } else if (kind == "nmpc-fail") {
     no_magnitude();
     set_time(plan.nmpc_fail_at_s);
+  } else if (kind == "odometry-vanish") {
+    no_magnitude();
+    set_time(plan.odometry_vanish_at_s);
   } else {
     fail(spec, "unknown kind '" + kind +
                    "' (expected state-stale|state-nan|state-jump|state-attitude|state-future|state-past|cpu-freeze|"
-                   "actuator-error|nmpc-fail)");
+                   "actuator-error|nmpc-fail|odometry-vanish)");
   }
 }
 

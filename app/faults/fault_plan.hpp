@@ -14,6 +14,8 @@
 //                            world goes on: a frozen CPU (omav_fc: the sim/alloc CPU is held)
 //   actuator-error@T         the actuator output reports bus errors from T on
 //   nmpc-fail@T              the wrench controller reports failure from T on
+//   odometry-vanish@T        omav_fc --hal sim --state dds only: the simulated mocap's DDS
+//                            publisher is deleted at T (a ROS node that dies mid-flight)
 // The old omav_sim spellings nan@T, jump@T:M and attitude@T:DEG are refused with a message
 // naming the new one.
 #include <string>
@@ -36,6 +38,7 @@ struct FaultPlan {
   double cpu_freeze_ms{100.0};
   double actuator_error_at_s{-1.0};
   double nmpc_fail_at_s{-1.0};
+  double odometry_vanish_at_s{-1.0};
 
   /// Number of faults set.
   int count() const noexcept;

@@ -143,8 +143,29 @@ void FlightRuntime::nmpc_tick(const runtime::Tick& t) noexcept {
   nmpc_last_index_ = t.index;
   const flight::ControlOutput out = step_.control(time_.runtime_from_monotonic(clock_.now_ns()), est_.front(), timing);
   traj_.write(out.msg);
+  if (s_.horizon_source != nullptr && est_.front().flying) publish_horizon(est_.front().takeoff_ns);
   step_.prepare_control();
   control_status_.write(out.status);
+}
+
+// The solver's nodes x_k at flight time t0 + k Δt (paper eq. 9: p_W, v_B, q, ω_B of x), after
+// this tick's feedback. Fixed-size copy into the buffer's back slot: no heap, no lock.
+void FlightRuntime::publish_horizon(std::int64_t takeoff_ns) noexcept {
+  const nmpc::NmpcSolverBase& sol = s_.horizon_source->solver();
+  HorizonView& h = horizon_.back();
+  const int n = sol.horizon() + 1 < HorizonView::kMaxNodes ? sol.horizon() + 1 : HorizonView::kMaxNodes;
+  for (int k = 0; k < n; ++k) {
+    const nmpc::VecX& xk = sol.x(k);
+    RigidBodyState& x = h.x[static_cast<std::size_t>(k)];
+    x.p_W_m = xk.segment<3>(nmpc::kP);
+    x.v_B_m_s = xk.segment<3>(nmpc::kV);
+    x.q_WB = Quat(xk(nmpc::kQ), xk(nmpc::kQ + 1), xk(nmpc::kQ + 2), xk(nmpc::kQ + 3)).normalized();
+    x.w_B_rad_s = xk.segment<3>(nmpc::kW);
+    h.stamp_ns[static_cast<std::size_t>(k)] =
+        hal::saturating_add(takeoff_ns, static_cast<std::int64_t>((sol.t0() + k * sol.dt()) * 1e9));
+  }
+  h.n = n;
+  horizon_.publish();
 }
 
 // ---- allocation/output thread (200 Hz): the flight step's allocation half ----------------
@@ -198,6 +219,7 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
 
   if (out.took_off) {
     takeoff_ns_ = out.status.takeoff_ns;
+    takeoff_pub_.store(takeoff_ns_, std::memory_order_release);  // lock-free (std::atomic<int64_t>)
     if (s_.sim) s_.sim->release_at(takeoff_ns_);
     if (s_.faulty_output) s_.faulty_output->set_takeoff(takeoff_ns_);
   }
@@ -213,11 +235,27 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
     v.stamp_ns = est.m.stamp_ns;
     v.p_W_m = est.m.x.p_W_m;
     v.q_WB = est.m.x.q_WB;
-    if (alloc_ticks_++ % kOpsViewTicks == 0)  // the reference position at 50 Hz (an evaluation)
-      ref_view_W_m_ = est.ref.evaluate(est.flying ? hal::flight_time_s(now, est.takeoff_ns) : 0.0).p_W_m;
+    if (alloc_ticks_++ % kOpsViewTicks == 0) {  // the reference pose at 50 Hz (an evaluation)
+      const ReferencePoint rp = est.ref.evaluate(est.flying ? hal::flight_time_s(now, est.takeoff_ns) : 0.0);
+      ref_view_W_m_ = rp.p_W_m;
+      ref_view_q_WB_ = rp.q_WB;
+    }
     v.p_ref_W_m = ref_view_W_m_;
     v.ref_slot = est.ref.slot();
     ops_view_.publish();
+  }
+  {
+    OutputView& o = output_view_.back();
+    o.now_ns = now;
+    o.has_state = est.has_state;
+    o.q_WB = est.m.x.q_WB;
+    o.p_ref_W_m = ref_view_W_m_;
+    o.q_ref_WB = ref_view_q_WB_;
+    if (out.log_valid) wrench_view_ = out.log.wrench_cmd;
+    o.wrench_cmd = wrench_view_;
+    o.d_hat = est.d_hat;
+    o.sent = step_.last_sent();
+    output_view_.publish();
   }
   alloc_status_.write(out.status);
 

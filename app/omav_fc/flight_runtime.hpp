@@ -30,6 +30,7 @@
 // OperatorLink::kill_to_zero()). Stage 1 does not take commands: a second allocate() in the
 // same period would count a pre-arm window tick twice and step the tilt-rate limiter twice,
 // and would gain only the 0.8 ms between the stages.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <thread>
@@ -47,6 +48,7 @@
 #include "app/runtime/runtime_params.hpp"
 #include "app/runtime/triple_buffer.hpp"
 #include "app/telemetry/log_ring.hpp"
+#include "core/nmpc/nmpc_controller.hpp"
 #include "hal/time_base.hpp"
 
 namespace omav::fc {
@@ -62,6 +64,8 @@ struct FlightSetup {
   telemetry::LogRing* log{nullptr};           // fixed size, drained by the caller's writer
   const runtime::RtClock* clock{nullptr};     // null: CLOCK_MONOTONIC
   OperatorLink* link{nullptr};                // operator commands (command mode); may be null
+  // The NMPC whose predicted horizon is handed to the DDS node (predicted_path); null: none.
+  const nmpc::NmpcController* horizon_source{nullptr};
 };
 
 /// What the operator's `status` shows besides AllocationStatus (allocation thread → the
@@ -75,6 +79,28 @@ struct OpsView {
   Quat q_WB{Quat::Identity()};
   Vec3 p_ref_W_m{Vec3::Zero()};               // the mode reference at the tick's flight time
   std::int32_t ref_slot{-1};                  // trajectory slot it flies (-1: none)
+};
+
+/// What the DDS node publishes (app/omav_fc/dds_node.hpp): allocation thread → the DDS
+/// thread, a triple buffer written every allocation tick (its one reader: the DDS thread).
+struct OutputView {
+  std::int64_t now_ns{0};                     // runtime time of the tick
+  bool has_state{false};
+  Quat q_WB{Quat::Identity()};                // the estimate's attitude (disturbance into the body)
+  Vec3 p_ref_W_m{Vec3::Zero()};               // the mode reference (re-evaluated every 4th tick)
+  Quat q_ref_WB{Quat::Identity()};
+  Vec6 wrench_cmd{Vec6::Zero()};              // [f_B τ_B] commanded to the allocation (last logged)
+  Disturbance d_hat;                          // Δf̂_W, Δτ̂_B
+  hal::ActuatorCommand sent;                  // the command of the tick's HAL write
+};
+
+/// The NMPC's predicted horizon after a feedback (NMPC thread → the DDS thread, a triple
+/// buffer written each flying control tick before the preparation shifts it).
+struct HorizonView {
+  static constexpr int kMaxNodes = 128;        // drivers/dds PathMsg::kMaxPoses
+  int n{0};                                    // nodes x_0 .. x_N (N + 1)
+  std::array<std::int64_t, kMaxNodes> stamp_ns{};  // runtime time of each node
+  std::array<RigidBodyState, kMaxNodes> x{};
 };
 
 /// Per-thread record for the report.
@@ -105,6 +131,12 @@ class FlightRuntime {
   const flight::FlightStatus& status() noexcept;
   /// The newest OpsView. Telemetry (main) thread only.
   const OpsView& ops_view() noexcept;
+  /// The newest OutputView (false: none new since the last call). DDS thread only: its one reader.
+  bool read_output_view(OutputView& out) noexcept { return output_view_.read(out); }
+  /// The newest HorizonView (false: none new). DDS thread only: its one reader.
+  bool read_horizon(HorizonView& out) noexcept { return horizon_.read(out); }
+  /// Runtime time of the newest take-off (-1: none yet); any thread (the DDS mocap's fault).
+  const std::atomic<std::int64_t>& takeoff_ns() const noexcept { return takeoff_pub_; }
   /// Trajectory slots the flight step may still read (newest tick; any thread).
   std::uint32_t slots_in_use() const noexcept { return slots_in_use_.load(std::memory_order_acquire); }
   /// Runtime time now (s since the loops' common start).
@@ -128,6 +160,7 @@ class FlightRuntime {
   bool read_sample(hal::StateMeasurement& m) noexcept;
   std::int64_t now_rt() const noexcept { return time_.runtime_from_monotonic(clock_.now_ns()); }
   void sim_tick(const runtime::Tick& t) noexcept;
+  void publish_horizon(std::int64_t takeoff_ns) noexcept;
 
   FlightSetup s_;
   const runtime::RtClock& clock_;
@@ -138,6 +171,8 @@ class FlightRuntime {
   runtime::TripleBuffer<flight::AllocationStatus> alloc_status_;
   runtime::TripleBuffer<flight::ControlStatus> control_status_;
   runtime::TripleBuffer<OpsView> ops_view_;
+  runtime::TripleBuffer<OutputView> output_view_;
+  runtime::TripleBuffer<HorizonView> horizon_;
   flight::FlightStatus status_;  // telemetry thread's copy
   OpsView ops_view_copy_;        // telemetry thread's copy
   hal::TimeBase time_;
@@ -152,7 +187,10 @@ class FlightRuntime {
   flight::OperatorCommand op_;
   std::uint64_t alloc_ticks_{0};
   Vec3 ref_view_W_m_{Vec3::Zero()};
+  Quat ref_view_q_WB_{Quat::Identity()};
+  Vec6 wrench_view_{Vec6::Zero()};
   std::atomic<std::uint32_t> slots_in_use_{0};
+  std::atomic<std::int64_t> takeoff_pub_{-1};
 
   std::atomic<std::uint8_t> cmd_{0};
   std::atomic<bool> stop_{false};

@@ -1,7 +1,11 @@
 // omav_fc — the onboard flight controller binary.
 //   omav_fc --hal sim|can [--config FILE] [--arm auto|operator] [--scenario NAME | --trajectory FILE]
 //           [--controller NAME] [--duration S] [--out DIR] [--disturbance default|off]
-//           [--fault KIND@T ...] [--no-rt] [--iface IF] [--state-port N]
+//           [--fault KIND@T ...] [--no-rt] [--iface IF] [--state-port N] [--state hal|dds]
+// ROS 2 over DDS (issue 13, docs/ros2-wire.md): config `dds.enabled` (or --state dds) starts the
+// DDS node (app/omav_fc/dds_node.hpp: commands in, status and outputs out); `--state dds` also
+// takes odometry as the state input, and with --hal sim publishes the simulated vehicle's
+// state as that odometry (app/omav_fc/dds_mocap.hpp), so the loop's state path is DDS.
 // Command mode (the default, `--arm operator`; issue 12, docs/operator-protocol.md): the
 // operator server (config `operator:`) is started in configure(), before the vehicle can arm;
 // omav_fc waits for `arm`, then flies what omav_ctl commands (takeoff, hold, goto, track FILE,
@@ -57,6 +61,7 @@
 #include "app/faults/faulty_output.hpp"
 #include "app/faults/sample_faults.hpp"
 #include "app/omav_fc/can_bridge.hpp"
+#include "app/omav_fc/dds_compose.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
 #include "app/omav_fc/operator_link.hpp"
 #include "app/omav_fc/report.hpp"
@@ -91,6 +96,7 @@ struct Options {
   faults::FaultPlan faults;
   bool no_rt{false};
   bool arm_auto{false};    // --arm auto: arm at once, fly the scenario (else: command mode)
+  bool state_dds{false};   // --state dds: odometry over DDS is the state input
 };
 
 // The operator's `status`: published by the telemetry (main) thread, read by the operator
@@ -132,9 +138,11 @@ struct Flight {
   std::unique_ptr<fc::TrajectorySlotTable> slots;   // `track FILE` trajectories
   std::int32_t last_track_slot{-1};                 // operator thread: the slot last commanded
   StatusBoard board;
+  std::mutex submit_mu;  // the link has one producer: the socket's thread and the DDS thread take turns
   std::unique_ptr<fc::FlightRuntime> rt;
   runtime::ProcessRtReport process;
-  // Last: destroyed first (its thread calls handlers that use link, slots, board and rt).
+  // Last: destroyed first (their threads call handlers that use link, slots, board, world and rt).
+  fc::DdsParts dds;
   std::unique_ptr<ops::OperatorServer> server;
   bool sim() const { return world != nullptr; }
   bool command_mode() const { return link != nullptr; }
@@ -209,6 +217,7 @@ int self_test_monitors() {
 // A command: `track FILE` is loaded and validated here into a free slot; then the command goes
 // through the link to the allocation thread, whose reply comes back (or `unavailable`).
 flight::CommandReply command_handler(Flight& f, const flight::OperatorCommand& c) {
+  std::lock_guard<std::mutex> serial(f.submit_mu);
   flight::OperatorCommand cmd = c;
   if (cmd.verb == flight::OperatorVerb::kTrack) {
     const fc::TrajectorySlotTable::Loaded ld = f.slots->load(cmd.track_file, f.rt->slots_in_use(), f.last_track_slot);
@@ -225,7 +234,30 @@ flight::CommandReply command_handler(Flight& f, const flight::OperatorCommand& c
   return f.link->submit(cmd);
 }
 
-std::string status_handler(Flight& f) {
+// A trajectory from command/trajectory (the DDS command thread): into a free slot, then track.
+flight::CommandReply track_samples_handler(Flight& f, const std::string& name, const TrajectorySample* samples,
+                                           std::size_t n, SampleColumns columns, std::int64_t t0_ns) {
+  if (!f.command_mode()) throw fc::OperatorUnavailable("no operator commands with --arm auto");
+  std::lock_guard<std::mutex> serial(f.submit_mu);
+  const fc::TrajectorySlotTable::Loaded ld =
+      f.slots->load_samples(name, samples, n, columns, f.rt->slots_in_use(), f.last_track_slot);
+  flight::CommandReply r;
+  if (ld.slot < 0) {
+    r.refusal = flight::CommandRefusal::kBadArgument;
+    std::snprintf(r.detail, sizeof r.detail, "%s", ld.error.c_str());
+    return r;
+  }
+  flight::OperatorCommand cmd;
+  cmd.verb = flight::OperatorVerb::kTrack;
+  cmd.id = 0x7fffff00u + static_cast<std::uint32_t>(ld.slot);
+  std::snprintf(cmd.track_file, sizeof cmd.track_file, "%s", name.c_str());
+  cmd.track_slot = ld.slot;
+  cmd.track_t0_ns = t0_ns;
+  f.last_track_slot = ld.slot;
+  return f.link->submit(cmd);
+}
+
+ops::StatusSnapshot status_snapshot(Flight& f) {
   ops::StatusSnapshot s;
   std::int32_t slot = -1;
   {
@@ -233,9 +265,11 @@ std::string status_handler(Flight& f) {
     s = f.board.snap;
     slot = f.board.track_slot;
   }
-  if (slot >= 0) std::snprintf(s.track_file, sizeof s.track_file, "%s", f.slots->file(slot).c_str());
-  return ops::status_text(s);
+  if (slot >= 0 && f.slots) std::snprintf(s.track_file, sizeof s.track_file, "%s", f.slots->file(slot).c_str());
+  return s;
 }
+
+std::string status_handler(Flight& f) { return ops::status_text(status_snapshot(f)); }
 
 template <std::size_t N>
 void copy_name(char (&dst)[N], const char* src) {
@@ -343,6 +377,27 @@ int configure(const Options& o, Flight& f) {
     setup.state_input = &f.can.state_input();
     hal_out = &f.can.actuator_output();
   }
+  {  // ROS 2 over DDS (dds_compose.hpp): the node, and with --state dds the state input.
+    fc::DdsHooksFor h;
+    h.command = [&f](const flight::OperatorCommand& c) {
+      if (!f.command_mode()) throw fc::OperatorUnavailable("no operator commands with --arm auto");
+      return command_handler(f, c);
+    };
+    h.track = [&f](const std::string& name, const TrajectorySample* p, std::size_t n, SampleColumns c,
+                   std::int64_t t0) { return track_samples_handler(f, name, p, n, c, t0); };
+    h.status = [&f] { return status_snapshot(f); };
+    h.output_view = [&f](fc::OutputView& v) { return f.rt->read_output_view(v); };
+    h.horizon = [&f](fc::HorizonView& v) { return f.rt->read_horizon(v); };
+    std::string err;
+    if (!fc::compose_dds(root, o.state_dds, f.world ? &f.world->state_input() : nullptr, o.faults, std::move(h),
+                         f.dds, &err)) {
+      std::cerr << "omav_fc: " << err << "\n";
+      return 2;
+    }
+    if (o.state_dds) setup.state_input = f.dds.state_input();
+    // predicted_path: the NMPC's horizon (another controller has none to show).
+    if (f.dds.active()) setup.horizon_source = dynamic_cast<const nmpc::NmpcController*>(f.stack.controller.get());
+  }
   f.output = std::make_unique<faults::FaultyOutput>(*hal_out, o.faults.actuator_error_at_s);
   setup.parts.controller = f.controller.get();
   setup.parts.observer = f.stack.observer.get();
@@ -392,6 +447,7 @@ void activate(const Options& o, Flight& f, HealthCsv& health) {
   f.process = runtime::setup_process(f.rtp.lock_memory);
   if (!f.process.warning.empty()) std::cerr << "omav_fc: " << f.process.warning << "\n";
   f.rt->start(0.2);
+  fc::start_dds(f.dds, *f.rt);  // after start(): the time base is set
   for (const fc::ThreadInfo* ti : {&f.rt->alloc, &f.rt->nmpc, &f.rt->simt}) {
     if (ti == &f.rt->simt && !f.sim()) continue;
     const auto& r = ti->rt_report;
@@ -440,7 +496,7 @@ RunResult run(Flight& f, HealthCsv& health) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     const double t = rt.now_s();
     const flight::FlightStatus& st = rt.status();
-    if (cmd_mode) publish_status(f, st, t);
+    if (cmd_mode || f.dds.active()) publish_status(f, st, t);
     if (st.alloc.mode != last_mode) {
       std::printf("[omav_fc] t=%.3f s mode %s -> %s (reason %s)\n", t, flight::to_string(last_mode),
                   flight::to_string(st.alloc.mode), flight::to_string(st.alloc.reason));
@@ -502,7 +558,9 @@ int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
     f.link->set_accepting(false);  // commands still arriving: `unavailable`
     f.server->stop();              // joins the operator thread; removes the socket file
   }
+  f.dds.stop_node();  // joins the DDS threads (a command in flight: `unavailable`)
   rt.stop(0.1);
+  f.dds.stop_mocap();
   f.writer->stop();  // after the producer: every pushed row is drained
   const telemetry::LogWriterStats& ls = f.writer->stats();
   const double t_end = rt.now_s();
@@ -555,6 +613,7 @@ int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
     };
   }
   if (!f.sim()) summary["can"] = f.can.summary(runtime::monotonic_ns());
+  if (f.dds.active()) summary["dds"] = fc::dds_summary(f.dds, o.state_dds);
   summary["log"] = {{"ring_rows", f.log->capacity()},
                     {"ring_high_water", f.log->high_water()},
                     {"rows_pushed", f.log->pushed()},
@@ -640,9 +699,19 @@ int main(int argc, char** argv) {
                  "auto: arm at once and fly the scenario for --duration (benches, tests); operator (default): "
                  "wait for omav_ctl's arm on the operator socket, run until SIGINT/SIGTERM")
       ->check(CLI::IsMember({"auto", "operator"}));
+  std::string state_src{"hal"};
+  app.add_option("--state", state_src,
+                 "hal (default): the state input of the HAL (sim world, or UDP with --hal can); dds: ROS 2 odometry "
+                 "(rt/<dds.namespace>/odometry) over DDS; with --hal sim the simulated mocap publishes it")
+      ->check(CLI::IsMember({"hal", "dds"}));
   CLI11_PARSE(app, argc, argv);
   if (self_test) return self_test_monitors();
   o.arm_auto = arm_mode == "auto";
+  o.state_dds = state_src == "dds";
+  if (o.faults.odometry_vanish_at_s >= 0.0 && !(o.state_dds && o.hal == "sim")) {
+    std::cerr << "omav_fc: --fault odometry-vanish needs --hal sim --state dds (the simulated mocap's publisher)\n";
+    return 2;
+  }
   if (!o.arm_auto && (*scen || !o.trajectory.empty())) {
     std::cerr << "omav_fc: --scenario and --trajectory are flown only with --arm auto; in command mode the "
                  "operator sends `track FILE` (docs/operator-protocol.md)\n";

@@ -9,11 +9,13 @@
 // (AllocationStatus::slots_in_use, passed in) and it is not the one last handed to the flight
 // step (a command still on its way). Operator thread only (one writer); the flight step reads
 // a slot only after a command naming it passed the lock-free queue (release/acquire).
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "app/flight/trajectory_slots.hpp"
+#include "app/trajectory/trajectory_file.hpp"
 #include "core/model/rigid_body.hpp"
 #include "core/nmpc/nmpc_params.hpp"
 
@@ -33,10 +35,17 @@ class TrajectorySlotTable {
   };
   /// Loads `file` into a slot not in `in_use` (bit per slot) and not `avoid`. Never throws.
   Loaded load(const std::string& file, std::uint32_t in_use, std::int32_t avoid);
+  /// The same for a trajectory that came as samples (a ROS 2 MultiDOFJointTrajectory, converted
+  /// by drivers/dds): `name` (the topic) stands for the file in messages, a sample's index for
+  /// its line. The same checks (assign, dynamic feasibility). Never throws.
+  Loaded load_samples(const std::string& name, const TrajectorySample* samples, std::size_t n, SampleColumns columns,
+                      std::uint32_t in_use, std::int32_t avoid);
   /// The file last loaded into `slot` ("" none).
   const std::string& file(std::int32_t slot) const noexcept;
 
  private:
+  std::int32_t free_slot(std::uint32_t in_use, std::int32_t avoid) const noexcept;
+  Loaded fill(std::int32_t slot, const std::string& name, const std::function<trajectory::TrajectoryTable()>& table);
   std::vector<std::unique_ptr<SampledTrajectory>> traj_;
   std::vector<std::string> files_;
   flight::TrajectorySlots view_;

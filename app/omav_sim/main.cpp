@@ -66,6 +66,8 @@ int main(int argc, char** argv) {
   if (*sd) opt.seed = seed;
   try {
     for (const auto& f : fault_specs) faults::add_fault(f, opt.faults);
+    if (opt.faults.odometry_vanish_at_s >= 0.0)
+      throw std::invalid_argument("--fault odometry-vanish: omav_sim has no DDS odometry (omav_fc --hal sim --state dds)");
     config::YamlNode root = config::YamlNode::load_file(config_file);
     for (const auto& o : overrides) root.set_override(o);
     if (!export_file.empty()) {

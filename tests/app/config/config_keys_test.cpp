@@ -14,6 +14,7 @@
 #include "app/config/ekf_config.hpp"
 #include "app/config/flight_config.hpp"
 #include "app/config/nmpc_config.hpp"
+#include "app/config/dds_config.hpp"
 #include "app/config/operator_config.hpp"
 #include "app/config/pd_config.hpp"
 #include "app/config/runtime_config.hpp"
@@ -162,6 +163,7 @@ std::set<std::string> asked_by_every_parser(const YamlNode& root) {
   parse_nmpc(root, v.limits);
   parse_operator(root);
   parse_flight(root, WrenchBounds{});
+  parse_dds(root);
   std::set<std::string> out;
   for (const auto& k : root.keys_asked()) {
     const std::string p = known_path_of(config_keys(), k);

@@ -13,3 +13,8 @@ if(TARGET app_runtime_omav_fc_operator_link_test)
   target_sources(app_runtime_omav_fc_operator_link_test PRIVATE ${PROJECT_SOURCE_DIR}/app/omav_fc/operator_link.cpp
                                                                 ${PROJECT_SOURCE_DIR}/app/omav_fc/trajectory_slot_table.cpp)
 endif()
+# omav_fc over ROS 2 / DDS (issue 13): the test process is the ROS 2 side (drivers/dds).
+if(TARGET app_runtime_omav_fc_omav_fc_dds_test)
+  add_dependencies(app_runtime_omav_fc_omav_fc_dds_test omav_fc omav_sim)
+  target_link_libraries(app_runtime_omav_fc_omav_fc_dds_test PRIVATE omav_dds)
+endif()

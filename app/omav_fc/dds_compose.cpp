@@ -1,0 +1,77 @@
+#include "app/omav_fc/dds_compose.hpp"
+
+#include "app/config/dds_config.hpp"
+#include "app/omav_fc/flight_runtime.hpp"
+#ifdef OMAV_HAVE_DDS
+#include "app/omav_fc/dds_mocap.hpp"
+#endif
+
+namespace omav::fc {
+
+#ifdef OMAV_HAVE_DDS
+struct DdsParts::Impl {
+  std::unique_ptr<DdsNode> node;
+  std::unique_ptr<DdsMocap> mocap;  // --hal sim --state dds
+};
+#else
+struct DdsParts::Impl {};
+#endif
+
+DdsParts::DdsParts() = default;
+DdsParts::~DdsParts() {
+  stop_node();
+  stop_mocap();
+}
+
+#ifdef OMAV_HAVE_DDS
+hal::StateInput* DdsParts::state_input() noexcept { return impl ? impl->node->state_input() : nullptr; }
+void DdsParts::stop_node() {
+  if (impl) impl->node->stop();
+}
+void DdsParts::stop_mocap() {
+  if (impl && impl->mocap) impl->mocap->stop();
+}
+
+bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput* world_samples,
+                 const faults::FaultPlan& faults, DdsHooksFor hooks, DdsParts& out, std::string*) {
+  config::DdsConfig cfg = config::parse_dds(root);
+  if (!cfg.enabled && !state_dds) return true;
+  out.impl = std::make_unique<DdsParts::Impl>();
+  out.impl->node = std::make_unique<DdsNode>(cfg, state_dds, std::move(hooks));
+  if (state_dds && world_samples != nullptr)
+    out.impl->mocap = std::make_unique<DdsMocap>(cfg, *world_samples, faults.odometry_vanish_at_s);
+  return true;
+}
+
+void start_dds(DdsParts& parts, const FlightRuntime& rt) {
+  if (!parts.impl) return;
+  parts.impl->node->bind(rt.time_base());
+  parts.impl->node->start();
+  if (parts.impl->mocap) parts.impl->mocap->start(rt.time_base(), rt.takeoff_ns());
+}
+
+nlohmann::json dds_summary(const DdsParts& parts, bool state_dds) {
+  if (!parts.impl) return nullptr;
+  nlohmann::json j = parts.impl->node->summary();
+  j["state_input"] = state_dds ? "dds" : "hal";
+  if (parts.impl->mocap)
+    j["mocap"] = {{"published", parts.impl->mocap->published()}, {"vanished", parts.impl->mocap->vanished()}};
+  return j;
+}
+#else
+hal::StateInput* DdsParts::state_input() noexcept { return nullptr; }
+void DdsParts::stop_node() {}
+void DdsParts::stop_mocap() {}
+
+bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput*, const faults::FaultPlan&,
+                 DdsHooksFor, DdsParts&, std::string* err) {
+  const config::DdsConfig cfg = config::parse_dds(root);  // still checked: the same file works everywhere
+  if (!cfg.enabled && !state_dds) return true;
+  *err = "dds: this omav_fc was built without Cyclone DDS (-DOMAV_DDS=OFF): set dds.enabled false and drop --state dds";
+  return false;
+}
+void start_dds(DdsParts&, const FlightRuntime&) {}
+nlohmann::json dds_summary(const DdsParts&, bool) { return nullptr; }
+#endif
+
+}  // namespace omav::fc
