@@ -310,6 +310,8 @@ dds:
   odometry_max_age_s: 0.1                # older on arrival (after the mapping): refused, counted
   odometry_future_tolerance_s: 0.002     # stamped later than now + this: refused, counted
   poll_rate_hz: 1000                     # DDS thread loop: odometry waits at most 1/rate for it
+  fifo_priority: 70                      # SCHED_FIFO of the odometry path (DDS io thread, sim mocap),
+                                         # 0..78 (below the RT threads); 0: SCHED_OTHER; --no-rt: 0
   rates_hz:                              # output topics
     status: 10                           # diagnostic_msgs/DiagnosticStatus
     predicted_path: 10                   # nav_msgs/Path

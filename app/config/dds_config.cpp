@@ -62,6 +62,8 @@ DdsConfig parse_dds(const YamlNode& root) {
   out.odometry_max_age_ns = seconds_to_ns(d.in_range("odometry_max_age_s", 0.005, 1.0));
   out.odometry_future_tolerance_ns = seconds_to_ns(d.in_range("odometry_future_tolerance_s", 0.0, 0.1));
   out.poll_rate_hz = d.in_range("poll_rate_hz", 100.0, 5000.0);
+  // Below the real-time threads (runtime.threads: 79..81), above everything SCHED_OTHER.
+  out.fifo_priority = d.integer("fifo_priority", 0, 78);
   const YamlNode r = d.child("rates_hz");
   // (0, 200]: the allocation rate is the newest data there is; > 0 keeps every output alive.
   out.rates.status = r.in_range("status", 0.1, 200.0);
@@ -77,7 +79,7 @@ KeyField dds_keys() {
   using namespace keys;
   return key("dds", mapping({value("enabled"), value("domain_id"), value("namespace"), value("world_frame_id"),
                              value("body_frame_id"), value("sender_clock_estimate"), value("odometry_max_age_s"),
-                             value("odometry_future_tolerance_s"), value("poll_rate_hz"),
+                             value("odometry_future_tolerance_s"), value("poll_rate_hz"), value("fifo_priority"),
                              key("rates_hz", mapping({value("status"), value("predicted_path"), value("reference"),
                                                       value("wrench"), value("disturbance"),
                                                       value("actuators")}))}));

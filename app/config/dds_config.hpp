@@ -33,6 +33,7 @@ struct DdsConfig {
   std::int64_t odometry_future_tolerance_ns{2'000'000}; // newer than now + this: stamp_future
   DdsRatesHz rates;
   double poll_rate_hz{1000.0};      // the DDS thread's loop: odometry hand-over delay <= 1/rate
+  int fifo_priority{70};            // SCHED_FIFO of the odometry path's threads (io, sim mocap); 0: SCHED_OTHER
 };
 
 DdsConfig parse_dds(const YamlNode& root);

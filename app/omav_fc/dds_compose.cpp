@@ -33,13 +33,15 @@ void DdsParts::stop_mocap() {
 }
 
 bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput* world_samples,
-                 const faults::FaultPlan& faults, DdsHooksFor hooks, DdsParts& out, std::string*) {
+                 std::int64_t world_period_ns, const faults::FaultPlan& faults, bool no_rt, DdsHooksFor hooks,
+                 DdsParts& out, std::string*) {
   config::DdsConfig cfg = config::parse_dds(root);
+  if (no_rt) cfg.fifo_priority = 0;
   if (!cfg.enabled && !state_dds) return true;
   out.impl = std::make_unique<DdsParts::Impl>();
   out.impl->node = std::make_unique<DdsNode>(cfg, state_dds, std::move(hooks));
   if (state_dds && world_samples != nullptr)
-    out.impl->mocap = std::make_unique<DdsMocap>(cfg, *world_samples, faults.odometry_vanish_at_s);
+    out.impl->mocap = std::make_unique<DdsMocap>(cfg, *world_samples, world_period_ns, faults.odometry_vanish_at_s);
   return true;
 }
 
@@ -63,8 +65,8 @@ hal::StateInput* DdsParts::state_input() noexcept { return nullptr; }
 void DdsParts::stop_node() {}
 void DdsParts::stop_mocap() {}
 
-bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput*, const faults::FaultPlan&,
-                 DdsHooksFor, DdsParts&, std::string* err) {
+bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput*, std::int64_t,
+                 const faults::FaultPlan&, bool, DdsHooksFor, DdsParts&, std::string* err) {
   const config::DdsConfig cfg = config::parse_dds(root);  // still checked: the same file works everywhere
   if (!cfg.enabled && !state_dds) return true;
   *err = "dds: this omav_fc was built without Cyclone DDS (-DOMAV_DDS=OFF): set dds.enabled false and drop --state dds";

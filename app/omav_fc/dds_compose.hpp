@@ -35,7 +35,8 @@ struct DdsParts {
 /// Start-up. world_samples: the sim world's state input (--hal sim), else null. False with
 /// *err set when `dds:` asks for something this build or run cannot do.
 bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput* world_samples,
-                 const faults::FaultPlan& faults, DdsHooksFor hooks, DdsParts& out, std::string* err);
+                 std::int64_t world_period_ns, const faults::FaultPlan& faults, bool no_rt, DdsHooksFor hooks,
+                 DdsParts& out, std::string* err);
 /// After FlightRuntime::start() (the time base): start the DDS threads.
 void start_dds(DdsParts& parts, const FlightRuntime& rt);
 /// runtime.json "dds".

@@ -6,6 +6,7 @@
 #include <ctime>
 
 #include "drivers/dds/odometry_conversion.hpp"
+#include "app/omav_fc/dds_node.hpp"
 #include "drivers/dds/participant.hpp"
 
 namespace omav::fc {
@@ -33,8 +34,9 @@ struct DdsMocap::Impl {
   }
 };
 
-DdsMocap::DdsMocap(const config::DdsConfig& cfg, hal::StateInput& world_samples, double vanish_at_s)
-    : impl_(std::make_unique<Impl>(cfg)), samples_(world_samples), vanish_at_s_(vanish_at_s) {}
+DdsMocap::DdsMocap(const config::DdsConfig& cfg, hal::StateInput& world_samples, std::int64_t sample_period_ns,
+                   double vanish_at_s)
+    : impl_(std::make_unique<Impl>(cfg)), samples_(world_samples), fifo_priority_(cfg.fifo_priority), period_ns_(sample_period_ns), vanish_at_s_(vanish_at_s) {}
 
 DdsMocap::~DdsMocap() { stop(); }
 
@@ -53,6 +55,9 @@ void DdsMocap::loop(const hal::TimeBase tb, const std::atomic<std::int64_t>& tak
   std::uint32_t last_seq = 0;
   bool any = false;
   nav_msgs_msg_dds__Odometry_ msg{};
+  if (!set_dds_thread_fifo(fifo_priority_))
+    std::fprintf(stderr, "omav_fc: dds: SCHED_FIFO %d refused for the mocap thread (running SCHED_OTHER)\n",
+                 fifo_priority_);
   while (!stop_.load(std::memory_order_acquire)) {
     if (impl_->writer && vanish_at_s_ >= 0.0) {
       const std::int64_t to = takeoff_ns.load(std::memory_order_acquire);
@@ -62,15 +67,23 @@ void DdsMocap::loop(const hal::TimeBase tb, const std::atomic<std::int64_t>& tak
         vanished_.store(true, std::memory_order_relaxed);
       }
     }
-    if (impl_->writer && samples_.read_latest(m) && (!any || m.seq != last_seq)) {
-      any = true;
-      last_seq = m.seq;
-      // The world stamps its samples on runtime time; a mocap stamps on its clock.
-      dds::odometry_from_state(m.x, tb.monotonic_from_runtime(m.stamp_ns), impl_->frame.data(), impl_->child.data(),
-                               msg);
-      if (impl_->writer->write(&msg)) published_.fetch_add(1, std::memory_order_relaxed);
+    // Wait for the next sample instant of the world (runtime time k · period), then look every
+    // 20 µs until the sample is there (the sim thread steps the world at 1 kHz), at most 1 ms.
+    const std::int64_t now_rt = tb.runtime_from_monotonic(mono_ns());
+    const std::int64_t next_rt = (now_rt / period_ns_ + 1) * period_ns_;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(next_rt - now_rt));
+    for (int tries = 0; tries < 50 && !stop_.load(std::memory_order_relaxed); ++tries) {
+      if (impl_->writer && samples_.read_latest(m) && (!any || m.seq != last_seq)) {
+        any = true;
+        last_seq = m.seq;
+        // The world stamps its samples on runtime time; a mocap stamps on its clock.
+        dds::odometry_from_state(m.x, tb.monotonic_from_runtime(m.stamp_ns), impl_->frame.data(), impl_->child.data(),
+                                 msg);
+        if (impl_->writer->write(&msg)) published_.fetch_add(1, std::memory_order_relaxed);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
 }
 

@@ -23,7 +23,10 @@ namespace omav::fc {
 class DdsMocap {
  public:
   /// Start-up: a participant on cfg's domain and an odometry writer. vanish_at_s < 0: never.
-  DdsMocap(const config::DdsConfig& cfg, hal::StateInput& world_samples, double vanish_at_s);
+  /// sample_period_ns: the world's state period (its samples fall on multiples of it in runtime
+  /// time: the thread wakes just after each one instead of polling all the time).
+  DdsMocap(const config::DdsConfig& cfg, hal::StateInput& world_samples, std::int64_t sample_period_ns,
+           double vanish_at_s);
   ~DdsMocap();
   DdsMocap(const DdsMocap&) = delete;
   DdsMocap& operator=(const DdsMocap&) = delete;
@@ -40,6 +43,8 @@ class DdsMocap {
   void loop(const hal::TimeBase tb, const std::atomic<std::int64_t>& takeoff_ns);
   std::unique_ptr<Impl> impl_;
   hal::StateInput& samples_;
+  int fifo_priority_;
+  std::int64_t period_ns_;
   double vanish_at_s_;
   std::atomic<bool> stop_{false}, vanished_{false};
   std::atomic<std::uint64_t> published_{0};

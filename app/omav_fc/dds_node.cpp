@@ -5,6 +5,9 @@
 #include <cinttypes>
 #include <cstdio>
 #include <ctime>
+
+#include <pthread.h>
+#include <sched.h>
 #include <limits>
 #include <utility>
 
@@ -102,6 +105,8 @@ struct DdsNode::Impl {
   std::atomic<bool> offset_ready{false};
   std::atomic<std::int64_t> offset_ns{0};
   std::uint32_t next_id{0x40000000u};               // ids of DDS commands (socket ids stay below)
+  // The io thread sleeps on this: woken at once by an odometry sample (else after a poll period).
+  dds_entity_t waitset{0}, odometry_ready{0};
 
   Impl(const config::DdsConfig& c, bool odom, DdsNodeHooks h)
       : cfg(c),
@@ -127,8 +132,18 @@ struct DdsNode::Impl {
     if (odom) {
       odometry = std::make_unique<dds::DdsStateInput>(participant, state_params(c));
       state = std::make_unique<RuntimeStampedOdometry>(*odometry);
+      waitset = dds_create_waitset(participant.handle());
+      odometry_ready = dds_create_readcondition(odometry->reader().handle(), DDS_ANY_STATE);
+      if (waitset < 0 || odometry_ready < 0 || dds_waitset_attach(waitset, odometry_ready, 0) < 0)
+        throw dds::DdsError("odometry waitset", waitset < 0 ? waitset : odometry_ready);
     }
   }
+  ~Impl() {
+    if (odometry_ready > 0) dds_delete(odometry_ready);
+    if (waitset > 0) dds_delete(waitset);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
 };
 
 DdsNode::DdsNode(const config::DdsConfig& cfg, bool odometry_as_state, DdsNodeHooks hooks)
@@ -155,9 +170,19 @@ void DdsNode::stop() {
   if (cmd_.joinable()) cmd_.join();
 }
 
+bool set_dds_thread_fifo(int priority) noexcept {
+  if (priority <= 0) return true;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+}
+
 // ---- io thread: odometry in, outputs out ----------------------------------------------------
 void DdsNode::io_loop() {
   Impl& m = *impl_;
+  if (!set_dds_thread_fifo(m.cfg.fifo_priority))
+    std::fprintf(stderr, "omav_fc: dds: SCHED_FIFO %d refused for the io thread (running SCHED_OTHER)\n",
+                 m.cfg.fifo_priority);
   const config::DdsRatesHz& r = m.cfg.rates;
   Rate status{period_ns(r.status), 0}, reference{period_ns(r.reference), 0}, wrench{period_ns(r.wrench), 0},
       disturbance{period_ns(r.disturbance), 0}, actuators{period_ns(r.actuators), 0},
@@ -248,7 +273,12 @@ void DdsNode::io_loop() {
       st.add("dds_commands_refused", static_cast<std::int64_t>(c_.refused.load()));
       publish_msg(m.status_out, &st.msg(), c_.status_sent);
     }
-    std::this_thread::sleep_for(poll_period);
+    // Until the next odometry sample (woken at once: the hand-over adds no poll delay), at
+    // most one poll period (the outputs' schedule).
+    if (m.waitset > 0)
+      dds_waitset_wait(m.waitset, nullptr, 0, static_cast<dds_duration_t>(poll_period.count()));
+    else
+      std::this_thread::sleep_for(poll_period);
   }
 }
 

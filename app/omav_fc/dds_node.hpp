@@ -56,6 +56,9 @@ struct DdsNodeHooks {
   std::function<bool(HorizonView&)> horizon;
 };
 
+/// The calling thread to SCHED_FIFO at priority (0: left as it is); false (errno kept) if refused.
+bool set_dds_thread_fifo(int priority) noexcept;
+
 struct DdsNodeCounters {
   std::atomic<std::uint64_t> operator_lines{0}, poses{0}, trajectories{0}, accepted{0}, refused{0},
       replies_not_written{0}, writes_failed{0};

@@ -389,7 +389,8 @@ int configure(const Options& o, Flight& f) {
     h.output_view = [&f](fc::OutputView& v) { return f.rt->read_output_view(v); };
     h.horizon = [&f](fc::HorizonView& v) { return f.rt->read_horizon(v); };
     std::string err;
-    if (!fc::compose_dds(root, o.state_dds, f.world ? &f.world->state_input() : nullptr, o.faults, std::move(h),
+    if (!fc::compose_dds(root, o.state_dds, f.world ? &f.world->state_input() : nullptr,
+                         f.world ? f.world->state_period_ns() : 0, o.faults, o.no_rt, std::move(h),
                          f.dds, &err)) {
       std::cerr << "omav_fc: " << err << "\n";
       return 2;

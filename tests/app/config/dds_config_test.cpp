@@ -20,6 +20,7 @@ dds:
   odometry_max_age_s: 0.05
   odometry_future_tolerance_s: 0.001
   poll_rate_hz: 2000
+  fifo_priority: 60
   rates_hz:
     status: 5
     predicted_path: 10
@@ -46,6 +47,7 @@ TEST(DdsConfig, ParsesEveryField) {
   EXPECT_EQ(c.odometry_max_age_ns, 50'000'000);
   EXPECT_EQ(c.odometry_future_tolerance_ns, 1'000'000);
   EXPECT_DOUBLE_EQ(c.poll_rate_hz, 2000.0);
+  EXPECT_EQ(c.fifo_priority, 60);
   EXPECT_DOUBLE_EQ(c.rates.status, 5.0);
   EXPECT_DOUBLE_EQ(c.rates.predicted_path, 10.0);
   EXPECT_DOUBLE_EQ(c.rates.reference, 20.0);
@@ -82,6 +84,7 @@ TEST(DdsConfig, StampLimitsAndRatesHaveTheirRanges) {
   expect_error(replace(kGood, "actuators: 100", "actuators: 0"), "dds.rates_hz.actuators", "[0.1, 200]");
   expect_error(replace(kGood, "status: 5", "status: 500"), "dds.rates_hz.status", "[0.1, 200]");
   expect_error(replace(kGood, "poll_rate_hz: 2000", "poll_rate_hz: 10"), "dds.poll_rate_hz", "[100, 5000]");
+  expect_error(replace(kGood, "fifo_priority: 60", "fifo_priority: 79"), "dds.fifo_priority", "[0, 78]");
   expect_error(replace(kGood, "enabled: true", "enabled: maybe"), "dds.enabled", "true or false");
 }
 
