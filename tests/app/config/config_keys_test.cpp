@@ -96,7 +96,7 @@ TEST(ConfigKeys, ABogusSectionIsRefused) {
   const Caught c = load_error(t);
   EXPECT_EQ(c.key, "bogus");
   EXPECT_EQ(c.what, "test.yaml: bogus: unknown section at line " + std::to_string(line_of(t, "bogus:")) +
-                        " (known sections: vehicle, pd, sim, scenarios, runtime, can, ekf, nmpc, operator, flight)");
+                        " (known sections: vehicle, pd, sim, scenarios, runtime, can, ekf, nmpc, operator, flight, dds)");
   EXPECT_NE(load_error("vehicel:\n  mass_kg: 4.5\n").what.find("(did you mean vehicle?)"), std::string::npos);
 }
 
