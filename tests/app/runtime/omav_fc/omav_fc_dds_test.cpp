@@ -121,6 +121,7 @@ class Ros2Side {
         op_(part_, dds::kOperatorCommandTopic),
         traj_(part_, dds::kTrajectoryTopic),
         odom_(part_, dds::kOdometryTopic),
+        pose_(part_, dds::kPoseCommandTopic),
         reply_(part_, dds::kCommandReplyTopic),
         status_(part_, dds::kStatusTopic),
         actuators_(part_, dds::kActuatorsTopic),
@@ -147,6 +148,14 @@ class Ros2Side {
     const std::size_t n0 = replies_seen();
     wait_matched(traj_);
     EXPECT_TRUE(traj_.write(&b.msg()));
+    return next_reply(n0, timeout_s);
+  }
+  std::string pose(const char* frame, const Vec3& p_W, double timeout_s = 15.0) {
+    const std::size_t n0 = replies_seen();
+    dds::PoseStampedMsg m(frame);
+    m.fill(0, p_W, Quat::Identity());
+    wait_matched(pose_);
+    EXPECT_TRUE(pose_.write(&m.msg()));
     return next_reply(n0, timeout_s);
   }
   void odometry(const RigidBodyState& x, std::int64_t stamp_ns) {
@@ -268,7 +277,7 @@ class Ros2Side {
   }
 
   dds::Participant part_;
-  dds::Writer op_, traj_, odom_;
+  dds::Writer op_, traj_, odom_, pose_;
   dds::Reader reply_, status_, actuators_, reference_, wrench_, path_;
   std::mutex mu_;
   std::vector<std::string> replies_;
@@ -481,13 +490,32 @@ TEST(OmavFcDds, FliesTheFigureEightReceivedAsMultiDofTrajectoryWithOdometryOverD
     x.p_W_m = Vec3(5.0, 5.0, 5.0);
     ros.odometry(x, mono_ns() + 1'000'000'000);
     ros.odometry(x, mono_ns() - 1'000'000'000);
+    const std::string nan0 = ros.status("odometry_non_finite");
+    RigidBodyState bad = x;
+    bad.p_W_m.x() = std::numeric_limits<double>::quiet_NaN();
+    ros.odometry(bad, mono_ns());
     const auto until = Clock::now() + std::chrono::seconds(5);
     while (Clock::now() < until && (ros.status("odometry_stamp_future") == fut0 || ros.status("odometry_stamp_too_old") == old0))
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     EXPECT_EQ(std::atoi(ros.status("odometry_stamp_future").c_str()), std::atoi(fut0.c_str()) + 1);
     EXPECT_EQ(std::atoi(ros.status("odometry_stamp_too_old").c_str()), std::atoi(old0.c_str()) + 1);
+    const auto until_nan = Clock::now() + std::chrono::seconds(5);
+    while (Clock::now() < until_nan && ros.status("odometry_non_finite") == nan0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(std::atoi(ros.status("odometry_non_finite").c_str()), std::atoi(nan0.c_str()) + 1);
     EXPECT_EQ(ros.status("mode"), "hold");
     EXPECT_EQ(ros.status("failsafe"), "none");
+  }
+
+  // command/pose: a go-to in the world frame; another frame is refused with its reason.
+  r = ros.pose("map", Vec3(0.0, 0.0, 1.0));
+  EXPECT_EQ(r, "refused: bad_argument: rt/omav/command/pose: header.frame_id 'map' (expected 'world')") << r;
+  // 0.3 m along x_W and back (the figure eight then starts from the take-off hover, as omav_sim's).
+  for (const double x_m : {0.3, 0.0}) {
+    r = ros.pose("world", Vec3(x_m, 0.0, 1.0));
+    EXPECT_EQ(r.find("accepted goto"), 0u) << r;
+    EXPECT_TRUE(ros.wait_status("mode", "goto", 10.0));
+    EXPECT_TRUE(ros.wait_status("mode", "hold", 30.0)) << "the go-to did not end in hold";
   }
 
   // The figure eight, as a MultiDOFJointTrajectory stamped 0 (= now).
