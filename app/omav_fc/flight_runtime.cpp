@@ -201,6 +201,8 @@ void FlightRuntime::alloc_output_tick(const runtime::Tick& t) noexcept {
   in.sample = have ? &m : nullptr;
   in.read_ns = now_rt();
   in.trajectory = traj_.read(traj_in_) ? &traj_in_ : nullptr;
+  if (in.trajectory != nullptr && traj_in_.x0_stamp_ns >= 0)  // a new plan: how old was its x0
+    sample_to_x0.record(hal::saturating_sub(traj_in_.published_ns, traj_in_.x0_stamp_ns));
   in.command = static_cast<flight::Command>(cmd_.exchange(0, std::memory_order_acq_rel));
   in.shutdown = runtime::shutdown_requested();
   if (s_.link != nullptr && s_.link->take(op_)) in.op = &op_;  // at most one per period

@@ -151,6 +151,10 @@ class FlightRuntime {
   /// Sample stamp → HAL write of the first command computed from a plan made from that
   /// sample (allocation thread writes, telemetry reads).
   runtime::LatencyHistogram sample_to_actuation;
+  /// Sample stamp → the NMPC tick that used it as x0 (TrajectoryMsg: published_ns −
+  /// x0_stamp_ns), recorded by the allocation thread for each new plan; with --state dds the
+  /// odometry publication → its use as the NMPC's x0.
+  runtime::LatencyHistogram sample_to_x0;
 
  private:
   void thread_main(ThreadInfo& ti, const runtime::ThreadRtParams& p, int which);

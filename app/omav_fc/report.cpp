@@ -169,6 +169,9 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, const flight::FlightStat
     runtime::HistogramSnapshot h;
     rt.sample_to_actuation.snapshot(h);
     j["sample_to_actuation_us"] = quantiles(h);
+    runtime::HistogramSnapshot hx;
+    rt.sample_to_x0.snapshot(hx);
+    j["sample_to_x0_us"] = quantiles(hx);
   }
   j["monitor"] = {{"hooks_installed", runtime::rt_monitor::hooks_installed()},
                   {"allocations_after_arm_all_threads", runtime::rt_monitor::allocations_since_arm()},
