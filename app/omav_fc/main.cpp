@@ -709,10 +709,6 @@ int main(int argc, char** argv) {
   if (self_test) return self_test_monitors();
   o.arm_auto = arm_mode == "auto";
   o.state_dds = state_src == "dds";
-  if (o.faults.odometry_vanish_at_s >= 0.0 && !(o.state_dds && o.hal == "sim")) {
-    std::cerr << "omav_fc: --fault odometry-vanish needs --hal sim --state dds (the simulated mocap's publisher)\n";
-    return 2;
-  }
   if (!o.arm_auto && (*scen || !o.trajectory.empty())) {
     std::cerr << "omav_fc: --scenario and --trajectory are flown only with --arm auto; in command mode the "
                  "operator sends `track FILE` (docs/operator-protocol.md)\n";
@@ -729,6 +725,10 @@ int main(int argc, char** argv) {
     for (const auto& spec : fault_specs) faults::add_fault(spec, o.faults);
   } catch (const std::invalid_argument& e) {
     std::cerr << "omav_fc: " << e.what() << "\n";
+    return 2;
+  }
+  if (o.faults.odometry_vanish_at_s >= 0.0 && !(o.state_dds && o.hal == "sim")) {
+    std::cerr << "omav_fc: --fault odometry-vanish needs --hal sim --state dds (the simulated mocap's publisher)\n";
     return 2;
   }
   try {

@@ -611,3 +611,14 @@ TEST(OmavFcDds, AVanishedOdometryPublisherActsAsAStaleStateFailsafeThenDisarms) 
 }
 
 }  // namespace
+
+namespace {
+TEST(OmavFcDds, TheVanishFaultWithoutDdsOdometryIsRefusedAtStartUp) {
+  const fs::path dir = fresh_dir("vanish_refused");
+  std::string out;
+  EXPECT_EQ(run({kFc, "--hal", "sim", "--fault", "odometry-vanish@3", "--out", (dir / "out").string()}, dir, &out), 2);
+  EXPECT_NE(out.find("--fault odometry-vanish needs --hal sim --state dds"), std::string::npos) << out;
+  EXPECT_EQ(run({kSim, "--config", kConfig, "--fault", "odometry-vanish@3"}, dir, &out), 1);  // omav_sim: error exit 1
+  EXPECT_NE(out.find("omav_sim has no DDS odometry"), std::string::npos) << out;
+}
+}  // namespace
