@@ -599,7 +599,8 @@ TEST(OmavFcDds, AVanishedOdometryPublisherActsAsAStaleStateFailsafeThenDisarms) 
   // flies the hover wrench open loop (state_stale), then disarms after hold_timeout_s.
   ASSERT_TRUE(ros.wait_status("odometry_publishers", "2", 30.0));  // the mocap's and this test's (silent)
   ASSERT_TRUE(ros.wait_status("failsafe", "state_stale", 60.0)) << read_text(f.log);
-  EXPECT_TRUE(ros.wait_status("odometry_publishers", "1", 5.0)) << ros.status("odometry_publishers");  // mocap gone
+  // Cyclone unmatches the deleted writer within a few seconds (seen: < 1 s to > 5 s on this VM).
+  EXPECT_TRUE(ros.wait_status("odometry_publishers", "1", 20.0)) << ros.status("odometry_publishers");  // mocap gone
   ASSERT_TRUE(ros.wait_status("mode", "disarmed", 10.0)) << read_text(f.log);
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
