@@ -290,7 +290,7 @@ nmpc:
   qp_warm_start_min: 1.0e-8              # floor on warm-started multipliers of inactive bounds
   qp_warm_start_slack_min: 1.0           # warm start: bounds with a smaller slack re-open to it
   qp_warm_start_near_min: 1.0e-3         # ... with their multipliers raised to >= this
-  qp_feedback_budget_us: 0               # feedback QP time budget, us (0: none). Needs a clock
-                                         # (NmpcController::set_clock): neither omav_fc nor
-                                         # omav_sim sets one yet, so any value is inert today;
-                                         # qp_max_iterations bounds the feedback
+  qp_feedback_budget_us: 200             # feedback QP time budget, us of the NMPC thread's CPU
+                                         # time (0: none; the dev VM's value, a fraction of the
+                                         # period on the vehicle); on expiry the projected last
+                                         # iterate is flown and counted (deadline_exits)

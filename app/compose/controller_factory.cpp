@@ -2,10 +2,12 @@
 
 #include <functional>
 #include <stdexcept>
+#include <utility>
 
 #include "app/config/ekf_config.hpp"
 #include "app/config/nmpc_config.hpp"
 #include "app/config/pd_config.hpp"
+#include "app/runtime/thread_cpu_clock.hpp"
 #include "core/control/pd_controller.hpp"
 #include "core/estimation/ekf_observer.hpp"
 #include "core/nmpc/nmpc_controller.hpp"
@@ -29,13 +31,16 @@ ControllerStack build_pd(const ControllerContext& ctx) {
 }
 
 // The paper's NMPC (issue 3): `nmpc:` section, model and wrench limits from `vehicle:`.
+// Its feedback deadline (nmpc.qp_feedback_budget_us, issue 14) reads the CPU clock of the
+// thread that runs compute(): the NMPC thread in omav_fc, the simulation loop in omav_sim.
 ControllerStack build_nmpc(const ControllerContext& ctx) {
   ControllerStack s;
   s.name = "nmpc";
-  s.controller = nmpc::NmpcController::create(config::parse_nmpc(ctx.root, ctx.vehicle.limits),
-                                              ctx.vehicle.body);
-  if (!s.controller)
-    throw std::runtime_error("nmpc: terminal weight (CARE at hover) could not be computed");
+  std::unique_ptr<nmpc::NmpcController> c =
+      nmpc::NmpcController::create(config::parse_nmpc(ctx.root, ctx.vehicle.limits), ctx.vehicle.body);
+  if (!c) throw std::runtime_error("nmpc: terminal weight (CARE at hover) could not be computed");
+  c->set_clock(&runtime::thread_cpu_us, nullptr);
+  s.controller = std::move(c);
   return s;
 }
 

@@ -57,14 +57,16 @@ ControlTickResult ControlTask::step(std::int64_t now_ns, const Disturbance& d_ha
   r.compute_s = hal::ns_to_s(t1 - t0);
   const bool usable = next.valid && next.w0.stacked().allFinite() && next.wdot.allFinite() &&
                       (r.status == ControllerStatus::kOk || r.status == ControllerStatus::kNotConverged ||
-                       r.status == ControllerStatus::kFailed);
+                       r.status == ControllerStatus::kDeadline || r.status == ControllerStatus::kFailed);
   if (usable) {
     traj = next;
   } else {
     ++n_.unusable_outputs;
   }
   if (r.status != ControllerStatus::kOk) ++n_.controller_errors;
-  if (r.status == ControllerStatus::kNotConverged) ++n_.not_converged;
+  if (r.status == ControllerStatus::kNotConverged || r.status == ControllerStatus::kDeadline)
+    ++n_.not_converged;
+  if (r.status == ControllerStatus::kDeadline) ++n_.deadline_exits;
   r.planned = usable;
   prepare_t_s_ = t_s + p_.period_s;
   prepare_pending_ = true;

@@ -34,6 +34,7 @@ struct ControlTaskCounters {
   std::uint64_t controller_errors{0};   // status other than ok
   std::uint64_t not_converged{0};       // ... of which not converged: the NMPC's QP ended early
                                         // (iteration cap or feedback deadline), plan still used
+  std::uint64_t deadline_exits{0};      // ... of which the feedback time budget ended the QP
   std::uint64_t unusable_outputs{0};    // output rejected (invalid or non-finite): trajectory held
 };
 

@@ -599,6 +599,8 @@ int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
   met.compute_ms.max = ns.compute.max_us() * 1e-3;
   met.deadline_misses = rt.nmpc.health.overruns.load() + rt.alloc.health.overruns.load();
   met.state_samples_rejected = st.alloc.samples_withheld;
+  met.nmpc_not_converged = st.control.counters.not_converged;
+  met.nmpc_deadline_exits = st.control.counters.deadline_exits;
   if (metrics_ok)
     ok &= write_output(o.out_dir + "/metrics.json", [&](const std::string& p) { telemetry::write_metrics_json(met, p); });
   std::printf("%s", telemetry::format_table(met).c_str());

@@ -87,7 +87,7 @@ std::string health_csv_header() {
                           "cmp_p50_us", "cmp_p99_us", "cmp_max_us", "heap", "locks"})
       h += std::string(",") + n + "_" + f;
   h += ",samples_new,samples_withheld,ekf_accepted,ekf_rejected,ekf_late,ekf_resyncs";
-  h += ",withheld_invalid,withheld_stale,withheld_future,withheld_gate,reason,nmpc_bad_streak,control_refused,nmpc_not_converged";
+  h += ",withheld_invalid,withheld_stale,withheld_future,withheld_gate,reason,nmpc_bad_streak,control_refused,nmpc_not_converged,nmpc_deadline_exits";
   h += ",flight_mode,mode_cause,prearm_failures,commands_accepted,commands_refused";
   return h;
 }
@@ -116,13 +116,14 @@ std::string health_csv_row(const FlightRuntime& rt, const flight::FlightStatus& 
                 static_cast<unsigned long long>(st.alloc.observer.late),
                 static_cast<unsigned long long>(st.alloc.observer.resyncs));
   row += buf;
-  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%s,%d,%llu,%llu",
+  std::snprintf(buf, sizeof buf, ",%llu,%llu,%llu,%llu,%s,%d,%llu,%llu,%llu",
                 static_cast<unsigned long long>(st.alloc.withheld_invalid),
                 static_cast<unsigned long long>(st.alloc.withheld_stale),
                 static_cast<unsigned long long>(st.alloc.withheld_future),
                 static_cast<unsigned long long>(st.alloc.withheld_gate), flight::to_string(st.alloc.reason),
                 st.alloc.nmpc_bad_streak, static_cast<unsigned long long>(st.control.refused_inputs),
-                static_cast<unsigned long long>(st.control.counters.not_converged));
+                static_cast<unsigned long long>(st.control.counters.not_converged),
+                static_cast<unsigned long long>(st.control.counters.deadline_exits));
   row += buf;
   std::snprintf(buf, sizeof buf, ",%s,%s,0x%x,%llu,%llu", flight::to_string(st.alloc.flight_mode),
                 flight::to_string(st.alloc.mode_cause), static_cast<unsigned>(st.alloc.prearm_failures),
@@ -212,7 +213,7 @@ nlohmann::json runtime_summary(const FlightRuntime& rt, const flight::FlightStat
   const auto& cc = st.control.counters;
   j["control_task"] = {{"ticks", cc.ticks}, {"no_state", cc.no_state}, {"stale_state", cc.stale_state},
                        {"invalid_state", cc.invalid_state}, {"controller_errors", cc.controller_errors},
-                       {"not_converged", cc.not_converged},
+                       {"not_converged", cc.not_converged}, {"deadline_exits", cc.deadline_exits},
                        {"unusable_outputs", cc.unusable_outputs}, {"refused_inputs", st.control.refused_inputs},
                        {"missed", st.control.missed}, {"overruns", st.control.overruns}};
   const auto& ac = a.allocation;

@@ -282,6 +282,8 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   m.compute_ms = telemetry::percentiles(compute_ms);
   m.deadline_misses = deadline_misses;
   m.state_samples_rejected = run.state_rejected;
+  m.nmpc_not_converged = run.status.control.counters.not_converged;
+  m.nmpc_deadline_exits = run.status.control.counters.deadline_exits;
   return run;
 }
 

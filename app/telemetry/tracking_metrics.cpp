@@ -105,6 +105,8 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   j["compute_ms"] = {{"p50", m.compute_ms.p50}, {"p99", m.compute_ms.p99}, {"max", m.compute_ms.max}};
   j["deadline_misses"] = m.deadline_misses;
   j["state_samples_rejected"] = m.state_samples_rejected;
+  j["nmpc_not_converged"] = m.nmpc_not_converged;
+  j["nmpc_deadline_exits"] = m.nmpc_deadline_exits;
   j["duration_s"] = m.duration_s;
   j["samples"] = m.samples;
   std::ofstream f(path);
@@ -140,6 +142,10 @@ std::string format_table(const RunMetrics& m) {
   std::snprintf(buf, sizeof buf, "controller compute p50 %.3f ms, p99 %.3f ms, max %.3f ms, deadline misses %llu\n",
                 m.compute_ms.p50, m.compute_ms.p99, m.compute_ms.max,
                 static_cast<unsigned long long>(m.deadline_misses));
+  out += buf;
+  std::snprintf(buf, sizeof buf, "NMPC QP ended early on %llu ticks (feedback time budget: %llu)\n",
+                static_cast<unsigned long long>(m.nmpc_not_converged),
+                static_cast<unsigned long long>(m.nmpc_deadline_exits));
   out += buf;
   return out;
 }

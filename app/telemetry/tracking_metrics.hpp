@@ -38,6 +38,8 @@ struct RunMetrics {
   Percentiles compute_ms;
   std::uint64_t deadline_misses{0};
   std::uint64_t state_samples_rejected{0};  // by the observer's gate (outliers, NaN)
+  std::uint64_t nmpc_not_converged{0};   // control ticks whose QP ended early (cap or budget)
+  std::uint64_t nmpc_deadline_exits{0};  // ... of which the feedback time budget ended it
   double duration_s{0.0};
   std::uint64_t samples{0};
 };

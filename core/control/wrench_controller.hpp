@@ -45,6 +45,7 @@ enum class ControllerStatus : std::uint8_t {
   kNotConverged,   // solver stopped early; output is still usable
   kFailed,         // solver failed; output is the shifted previous solution
   kInvalidInput,   // NaN or otherwise unusable input; output held
+  kDeadline,       // solver stopped at its time budget (a kind of kNotConverged); output usable
 };
 
 inline const char* to_string(ControllerStatus s) noexcept {
@@ -53,6 +54,7 @@ inline const char* to_string(ControllerStatus s) noexcept {
     case ControllerStatus::kNotConverged: return "not_converged";
     case ControllerStatus::kFailed: return "failed";
     case ControllerStatus::kInvalidInput: return "invalid_input";
+    case ControllerStatus::kDeadline: return "deadline";
   }
   return "unknown";
 }

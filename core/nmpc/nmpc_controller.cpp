@@ -123,8 +123,11 @@ ControllerStatus NmpcController::compute(const ControllerInput& in, WrenchTrajec
     case NmpcStatus::kOk: break;
     case NmpcStatus::kQpNotConverged:
       ++n_not_converged_;
-      if (info_.qp.status == qp::QpStatus::kDeadline) ++n_deadline_;
       st = ControllerStatus::kNotConverged;
+      if (info_.qp.status == qp::QpStatus::kDeadline) {
+        ++n_deadline_;
+        st = ControllerStatus::kDeadline;
+      }
       break;
     case NmpcStatus::kQpFailed: ++n_failed_; st = ControllerStatus::kFailed; break;
     case NmpcStatus::kInvalidInput: ++n_invalid_; st = ControllerStatus::kInvalidInput; break;

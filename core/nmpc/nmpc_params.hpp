@@ -58,7 +58,8 @@ struct NmpcParams {
   // Deadline of feedback(): time budget of the QP solve [µs] (0: none; needs a clock, see
   // NmpcSolverBase::set_clock). Together with qp_max_iterations it bounds the latency; an
   // early exit applies the best iterate made feasible for the boxes and is counted.
-  double qp_feedback_budget_us{0.0};
+  // Without a clock it is inert (core tests and benches that set none).
+  double qp_feedback_budget_us{200.0};
 };
 
 }  // namespace omav::nmpc

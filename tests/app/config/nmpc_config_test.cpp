@@ -41,7 +41,7 @@ TEST(NmpcConfig, ShippedSectionIsThePapersSetup) {
   // Issue 14: the QP's warm-start rule and feedback deadline as shipped.
   EXPECT_DOUBLE_EQ(p.qp_warm_start_slack_min, 1.0);
   EXPECT_DOUBLE_EQ(p.qp_warm_start_near_min, 1e-3);
-  EXPECT_DOUBLE_EQ(p.qp_feedback_budget_us, 0.0);  // off until a clock is wired
+  EXPECT_DOUBLE_EQ(p.qp_feedback_budget_us, 200.0);  // the shipped 0.2 ms (issue 14)
   EXPECT_TRUE(p.terminal_care);
   // Force/torque bounds default to the vehicle's wrench limits, symmetric.
   EXPECT_EQ(p.f_max_B_N, Vec3(40.0, 40.0, 90.0));

@@ -175,5 +175,30 @@ TEST(ControlTask, NotConvergedPlansAreUsedAndCounted) {
   EXPECT_EQ(task.counters().controller_errors, 2u);
 }
 
+// Issue 14: a QP the feedback time budget ended (kDeadline) is a not-converged tick whose plan
+// is flown, counted as a deadline exit as well (runtime.json control_task.deadline_exits).
+TEST(ControlTask, DeadlinePlansAreUsedAndCountedAsNotConvergedAndAsDeadlineExits) {
+  RecordingController c;
+  HoverReference ref;
+  FixedState st;
+  st.has = true;
+  st.m.valid = true;
+  st.m.stamp_ns = 1'000'000'000;
+  ControlTask task(c, ref, st, params());
+  WrenchTrajectory traj;
+  c.status = ControllerStatus::kDeadline;
+  const ControlTickResult r = task.step(1'000'000'000, Disturbance{}, traj);
+  EXPECT_EQ(r.status, ControllerStatus::kDeadline);
+  EXPECT_TRUE(r.planned);
+  EXPECT_TRUE(traj.valid);
+  EXPECT_EQ(task.counters().not_converged, 1u);
+  EXPECT_EQ(task.counters().deadline_exits, 1u);
+  c.status = ControllerStatus::kNotConverged;  // the iteration cap: not a deadline exit
+  st.m.stamp_ns += 10'000'000;
+  task.step(1'010'000'000, Disturbance{}, traj);
+  EXPECT_EQ(task.counters().not_converged, 2u);
+  EXPECT_EQ(task.counters().deadline_exits, 1u);
+}
+
 }  // namespace
 }  // namespace omav::flight

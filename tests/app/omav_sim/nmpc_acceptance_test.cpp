@@ -3,6 +3,8 @@
 // constrained translation of paper Fig. 10, and the wrench-rate bound's effect on tilt rates.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "app/omav_sim/sim_runner.hpp"
 
 namespace omav::simrun {
@@ -69,6 +71,36 @@ TEST(NmpcClosedLoop, LaterallyBoundedTranslationNeverExceedsTheBoundAndConverges
   // Still tracks: cm-level everywhere and the final error small.
   for (int k = 0; k < 3; ++k) EXPECT_LE(r.metrics.position[k].rmse, 0.02) << k;
   const auto& last = r.log.samples().back();
+  EXPECT_LT((last.p_W_m - last.p_ref_W_m).norm(), 0.02);
+}
+
+// Issue 14 item 3 through the whole stack: the controller factory gives the NMPC its
+// deadline clock (the thread's CPU time), so nmpc.qp_feedback_budget_us acts in omav_sim (and
+// omav_fc). A 1 µs budget ends every solve after its first (prepared) interior-point
+// iteration; on the laterally bounded translation, where the bound is active and the QP needs
+// more, that is an early exit on many ticks, counted in metrics.json, and still no bound is
+// left and the tracking stays close to the converged run's.
+TEST(NmpcClosedLoop, ConfiguredFeedbackDeadlineEndsActiveBoundSolvesKeepsEveryBoundAndIsCounted) {
+  const double f_lat = 4.5 * 0.2;
+  const std::string bound = "nmpc.bounds.force_max_B_N=[0.9, 0.9, 90.0]";
+  const SimRun full = run("nmpc", "translation", false, {bound, "nmpc.qp_feedback_budget_us=0"});
+  const SimRun cut = run("nmpc", "translation", false, {bound, "nmpc.qp_feedback_budget_us=1"});
+  EXPECT_EQ(full.metrics.nmpc_deadline_exits, 0u);
+  EXPECT_GT(cut.metrics.nmpc_deadline_exits, 50u);
+  EXPECT_GE(cut.metrics.nmpc_not_converged, cut.metrics.nmpc_deadline_exits);
+  std::printf("translation, |f_xy| <= 0.9 N: deadline exits %llu of %llu not converged; RMSE p "
+              "[%.2f %.2f %.2f] mm vs converged [%.2f %.2f %.2f] mm\n",
+              static_cast<unsigned long long>(cut.metrics.nmpc_deadline_exits),
+              static_cast<unsigned long long>(cut.metrics.nmpc_not_converged),
+              1e3 * cut.metrics.position[0].rmse, 1e3 * cut.metrics.position[1].rmse,
+              1e3 * cut.metrics.position[2].rmse, 1e3 * full.metrics.position[0].rmse,
+              1e3 * full.metrics.position[1].rmse, 1e3 * full.metrics.position[2].rmse);
+  expect_within_bounds(cut, Vec3(f_lat, f_lat, 90.0));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(cut.metrics.position[k].rmse, 2.0 * full.metrics.position[k].rmse + 5e-4) << k;
+    EXPECT_LE(cut.metrics.attitude[k].rmse, 2.0 * full.metrics.attitude[k].rmse + 0.05) << k;
+  }
+  const auto& last = cut.log.samples().back();
   EXPECT_LT((last.p_W_m - last.p_ref_W_m).norm(), 0.02);
 }
 

@@ -287,7 +287,8 @@ struct LoopResult {
   Vec3 max_f_N, max_tau_Nm;
   unsigned failures;
   unsigned early_exits;     // ticks whose QP ended early (cap or budget)
-  unsigned deadline_exits;  // of which by the time budget
+  unsigned deadline_exits;  // of which by the time budget (the controller's counter)
+  unsigned deadline_status; // ticks compute() returned kDeadline
 };
 
 struct NoTick {
@@ -324,7 +325,8 @@ LoopResult closed_loop_with(const NmpcParams& p, double duration_s, OnTick&& on_
     in.w_applied = w_applied;
     in.ref = &ref;
     const ControllerStatus st = c->compute(in, traj);
-    if (st == ControllerStatus::kNotConverged) ++res.early_exits;
+    if (st == ControllerStatus::kDeadline) ++res.deadline_status;
+    if (st == ControllerStatus::kNotConverged || st == ControllerStatus::kDeadline) ++res.early_exits;
     else if (st != ControllerStatus::kOk) ++res.failures;
     on_tick(*c);  // must not allocate either (it is inside the guard)
     c->prepare(t + 0.01);
@@ -356,6 +358,7 @@ LoopResult closed_loop_with(const NmpcParams& p, double duration_s, OnTick&& on_
   res.rmse_p_m = (se_p / n).cwiseSqrt();
   res.rmse_euler_rad = (se_e / n).cwiseSqrt();
   res.deadline_exits = c->deadline_count();
+  EXPECT_EQ(res.deadline_status, res.deadline_exits);  // the status says what ended the solve
   return res;
 }
 

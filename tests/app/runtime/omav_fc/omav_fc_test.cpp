@@ -219,6 +219,13 @@ TEST(OmavFc, FliesTheFigureEightInRealTimeWithoutHeapOrLocksAndTracksLikeOmavSim
   EXPECT_EQ(rt["failsafe"]["nonfinite_commands_to_hal"].get<int>(), 0);
   EXPECT_EQ(rt["log_dropped"].get<int>(), 0);
   EXPECT_NE(r.output.find("| alloc cyc="), std::string::npos) << "status line with per-thread timing";
+  // Issue 14 item 3: the NMPC's feedback deadline is wired (thread CPU clock, 200 µs shipped);
+  // the ticks it ended are counted among the not-converged ones (runtime.json, metrics.json).
+  const json& ct = rt["control_task"];
+  ASSERT_TRUE(ct.contains("deadline_exits"));
+  EXPECT_LE(ct["deadline_exits"].get<std::uint64_t>(), ct["not_converged"].get<std::uint64_t>());
+  EXPECT_EQ(load(d / "metrics.json")["nmpc_deadline_exits"].get<std::uint64_t>(),
+            ct["deadline_exits"].get<std::uint64_t>());
   EXPECT_TRUE(fs::exists(d / "log.csv"));
   EXPECT_TRUE(fs::exists(d / "health.csv"));
 
