@@ -108,7 +108,10 @@ struct QpOptions {
 
 /// Optional time budget of one solve(). Core has no clock: `now_us` is injected (a monotonic
 /// clock of the caller's choice, µs). solve() stops before an iteration when the time spent
-/// plus the longest iteration so far would exceed `budget_us`. Not owned; must outlive solve().
+/// plus the longer of the longest iteration so far and the solver's running estimate of a
+/// full iteration (factorisation included; kept across solves, since the prepared first
+/// iteration of a kPrepared solve has none) would exceed `budget_us`. Not owned; must
+/// outlive solve().
 struct QpDeadline {
   double (*now_us)(void* ctx) noexcept{nullptr};
   void* ctx{nullptr};

@@ -82,11 +82,17 @@ class RiccatiIpm {
       }
       if (timed && it > 0) {
         const double t = deadline.now_us(deadline.ctx);
-        t_iter_max = std::fmax(t_iter_max, t - t_last);
+        const double d = t - t_last;
+        t_iter_max = std::fmax(t_iter_max, d);
+        // Iteration it−1 factorised unless it was the prepared first one: remember the cost
+        // of a full iteration across solves (slowly decaying maximum), because the next
+        // iteration is always a full one and the prepared first is much cheaper.
+        if (!(pre && it == 1)) full_iter_us_ = std::fmax(d, 0.99 * full_iter_us_);
         t_last = t;
       }
       if (it >= opt_.max_iterations ||
-          (timed && it > 0 && t_last - t_start + t_iter_max > deadline.budget_us)) {
+          (timed && it > 0 &&
+           t_last - t_start + std::fmax(t_iter_max, full_iter_us_) > deadline.budget_us)) {
         info.status = it >= opt_.max_iterations ? QpStatus::kMaxIterations : QpStatus::kDeadline;
         info.early_exit = true;
         project_primal(sol);
@@ -388,6 +394,7 @@ class RiccatiIpm {
 
   QpOptions opt_;
   bool prepared_{false};
+  double full_iter_us_{0.0};  // deadline: cost estimate of one full iteration (see solve())
   int n_bounds_{0};
   // Bounds and masks on z_k = [u_k; x_k].
   StageArray<VecZ, N + 1> lb_, ub_, m_l_, m_u_;

@@ -303,6 +303,44 @@ TEST(RiccatiIpm, PreparedSolveWithNewInitialStateEqualsAPlainWarmSolve) {
                   .lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
+// Scripted clock for the deadline: the n-th reading returns t[n] (µs).
+struct ScriptedClock {
+  const double* t;
+  int n{0};
+};
+double scripted_now(void* ctx) noexcept {
+  auto* c = static_cast<ScriptedClock*>(ctx);
+  return c->t[c->n++];
+}
+
+TEST(RiccatiIpm, DeadlineCountsAFullIterationAfterTheCheapPreparedOneAndStopsInTime) {
+  // A cold solve whose iterations take 100 µs each teaches the solver what a full iteration
+  // (with its factorisation) costs. A prepared solve whose first iteration took only 20 µs
+  // (prepare() did the factorisation) must then not start a second one under a 110 µs budget:
+  // 20 + 100 > 110. Estimating from the 20 µs alone (20 + 20 < 110) would start it and end
+  // at 120 µs, past the budget.
+  auto qp = std::make_unique<OcpQp<19, 6, 20>>();
+  random_qp(*qp, 91);
+  auto solver = std::make_unique<RiccatiIpm<19, 6, 20>>();
+  auto sol = std::make_unique<OcpQpSolution<19, 6, 20>>();
+  double ramp[64];
+  for (int i = 0; i < 64; ++i) ramp[i] = 100.0 * i;
+  ScriptedClock c1{ramp};
+  QpDeadline d1{&scripted_now, &c1, 450.0};  // stops before the 5th iteration (400 + 100 > 450)
+  const QpInfo i1 = solver->solve(*qp, *sol, WarmStart::kCold, d1);
+  ASSERT_EQ(i1.status, QpStatus::kDeadline);
+  EXPECT_EQ(i1.iterations, 4);
+  EXPECT_TRUE(i1.early_exit);
+  solver->prepare(*qp, *sol);
+  const double t2[] = {0.0, 20.0, 120.0, 220.0, 320.0};
+  ScriptedClock c2{t2};
+  QpDeadline d2{&scripted_now, &c2, 110.0};
+  const QpInfo i2 = solver->solve(*qp, *sol, WarmStart::kPrepared, d2);
+  ASSERT_EQ(i2.status, QpStatus::kDeadline);
+  EXPECT_EQ(i2.iterations, 1);
+  EXPECT_LE(t2[c2.n - 1], 110.0);  // the last clock reading: the solve ended inside its budget
+}
+
 TEST(RiccatiIpm, IntegratorRowStructureHintGivesTheDenseSolution) {
   // A_k = [I 0; A_b] in its first 2 rows: the structured Riccati products must give the
   // same iterates as the dense ones.
