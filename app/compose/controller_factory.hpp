@@ -16,6 +16,10 @@ namespace omav::flight {
 struct ControllerContext {
   const config::YamlNode& root;          // the whole configuration file
   const config::VehicleConfig& vehicle;  // already parsed and validated
+  // The NMPC's feedback budget (nmpc.qp_feedback_budget_us) runs on the calling thread's CPU
+  // clock (omav_fc). false: no clock, the budget is inert and a solve ends by convergence or
+  // qp_max_iterations only, so a lock-step simulation (omav_sim) is the same on any host load.
+  bool nmpc_cpu_deadline{true};
 };
 
 struct ControllerStack {

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
   auto* dur = app.add_option("--duration", duration, "duration [s], finite and > 0 (default: the scenario's)");
   auto* sd = app.add_option("--seed", seed, "random seed (default: sim.seed)");
   app.add_option("--out", out_dir, "output folder for log.csv and metrics.json");
+  app.add_flag("--nmpc-cpu-deadline", opt.nmpc_cpu_deadline,
+               "apply nmpc.qp_feedback_budget_us on this thread's CPU clock as omav_fc does (the run then "
+               "depends on the host's load; default: no clock, solves end by convergence or qp_max_iterations)");
   std::vector<std::string> fault_specs;
   app.add_option("--fault", fault_specs, faults::fault_help());
   std::vector<std::string> overrides;

@@ -100,7 +100,7 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
     throw std::invalid_argument("duration must be finite, > 0 s and <= 1e6 s");
 
   const std::string cname = opt.controller.empty() ? flight::default_controller_name() : opt.controller;
-  flight::ControllerStack stack = flight::make_controller(cname, {root, vehicle});
+  flight::ControllerStack stack = flight::make_controller(cname, {root, vehicle, opt.nmpc_cpu_deadline});
   faults::FailingController controller(*stack.controller, opt.faults.nmpc_fail_at_s);
   PdController pd(vehicle.body, config::parse_pd(root), vehicle.limits);
 
@@ -286,6 +286,8 @@ SimRun run_simulation(const config::YamlNode& root, const SimOptions& opt,
   m.state_samples_rejected = run.state_rejected;
   m.twist_nis_over_gate = run.status.alloc.observer.twist_over_gate;
   m.twist_nis_max = run.status.alloc.observer.twist_nis_max;
+  m.nmpc_not_converged = run.status.control.counters.not_converged;
+  m.nmpc_deadline_exits = run.status.control.counters.deadline_exits;
   return run;
 }
 

@@ -38,6 +38,9 @@ struct SimOptions {
   double control_rate_hz{100.0};
   double allocation_rate_hz{200.0};
   double deadline_ms{10.0};
+  // --nmpc-cpu-deadline: the NMPC's feedback budget on the thread's CPU clock, as omav_fc
+  // runs it (results then depend on the host's load). Default: no clock, deterministic.
+  bool nmpc_cpu_deadline{false};
   faults::FaultPlan faults;          // --fault (app/faults/fault_plan.hpp)
 };
 

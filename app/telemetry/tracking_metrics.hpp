@@ -49,6 +49,8 @@ struct RunMetrics {
   std::uint64_t state_samples_rejected{0};  // by the observer's gate (outliers, NaN)
   std::uint64_t twist_nis_over_gate{0};     // observer twist innovations above its gate
   double twist_nis_max{0.0};                // largest twist NIS (ObserverHealth)
+  std::uint64_t nmpc_not_converged{0};   // control ticks whose QP ended early (cap or budget)
+  std::uint64_t nmpc_deadline_exits{0};  // ... of which the feedback time budget ended it
   double duration_s{0.0};
   std::uint64_t samples{0};
 };
