@@ -321,6 +321,31 @@ flight:
     window_s: 1.0                        # of the last window_s withheld (invalid, stale, future,
     max_withheld_fraction: 0.3           # gated): land
 
+# ROS 2 over DDS (issue 13; docs/ros2-wire.md; app/omav_fc/dds_node.hpp): omav_fc's DDS node, a
+# non-real-time thread speaking ROS 2's wire protocol through Cyclone DDS. Odometry replaces the
+# HAL's state input only with `omav_fc --state dds`. Cyclone reads its network configuration
+# from CYCLONEDDS_URI (tests: config/cyclonedds-loopback.xml, loopback only).
+dds:
+  enabled: false                         # start the DDS node (--state dds turns it on too)
+  domain_id: 0                           # ROS_DOMAIN_ID of the ROS 2 side, 0..232
+  namespace: omav                        # topics /omav/... (DDS rt/omav/...)
+  world_frame_id: world                  # odometry header.frame_id must be this; outputs' world frame
+  body_frame_id: base_link               # odometry child_frame_id must be this; outputs' body frame
+  sender_clock_estimate: true            # map header.stamp by the least-delay offset estimate;
+                                         # false: the sender stamps on this host's CLOCK_MONOTONIC
+  odometry_max_age_s: 0.1                # older on arrival (after the mapping): refused, counted
+  odometry_future_tolerance_s: 0.002     # stamped later than now + this: refused, counted
+  poll_rate_hz: 1000                     # DDS thread loop: odometry waits at most 1/rate for it
+  fifo_priority: 70                      # SCHED_FIFO of the odometry path (DDS io thread, sim mocap),
+                                         # 0..78 (below the RT threads); 0: SCHED_OTHER; --no-rt: 0
+  rates_hz:                              # output topics
+    status: 10                           # diagnostic_msgs/DiagnosticStatus
+    predicted_path: 10                   # nav_msgs/Path
+    reference: 50                        # geometry_msgs/PoseStamped
+    wrench: 50                           # geometry_msgs/WrenchStamped (commanded)
+    disturbance: 50                      # geometry_msgs/WrenchStamped (estimated)
+    actuators: 50                        # sensor_msgs/JointState
+
 # NMPC (paper section III-B, eq. 9-15; issue 3). Real-time iteration, multiple shooting,
 # Riccati interior-point QP. Weights are the diagonals of Q (on h of eq. 12: wrench minus its
 # feed-forward, position, world velocity, q_err of eq. 13, body rate) and R (wrench rates).
@@ -358,28 +383,3 @@ nmpc:
                                          # time (0: none; the dev VM's value, a fraction of the
                                          # period on the vehicle); on expiry the projected last
                                          # iterate is flown and counted (deadline_exits)
-
-# ROS 2 over DDS (issue 13; docs/ros2-wire.md; app/omav_fc/dds_node.hpp): omav_fc's DDS node, a
-# non-real-time thread speaking ROS 2's wire protocol through Cyclone DDS. Odometry replaces the
-# HAL's state input only with `omav_fc --state dds`. Cyclone reads its network configuration
-# from CYCLONEDDS_URI (tests: config/cyclonedds-loopback.xml, loopback only).
-dds:
-  enabled: false                         # start the DDS node (--state dds turns it on too)
-  domain_id: 0                           # ROS_DOMAIN_ID of the ROS 2 side, 0..232
-  namespace: omav                        # topics /omav/... (DDS rt/omav/...)
-  world_frame_id: world                  # odometry header.frame_id must be this; outputs' world frame
-  body_frame_id: base_link               # odometry child_frame_id must be this; outputs' body frame
-  sender_clock_estimate: true            # map header.stamp by the least-delay offset estimate;
-                                         # false: the sender stamps on this host's CLOCK_MONOTONIC
-  odometry_max_age_s: 0.1                # older on arrival (after the mapping): refused, counted
-  odometry_future_tolerance_s: 0.002     # stamped later than now + this: refused, counted
-  poll_rate_hz: 1000                     # DDS thread loop: odometry waits at most 1/rate for it
-  fifo_priority: 70                      # SCHED_FIFO of the odometry path (DDS io thread, sim mocap),
-                                         # 0..78 (below the RT threads); 0: SCHED_OTHER; --no-rt: 0
-  rates_hz:                              # output topics
-    status: 10                           # diagnostic_msgs/DiagnosticStatus
-    predicted_path: 10                   # nav_msgs/Path
-    reference: 50                        # geometry_msgs/PoseStamped
-    wrench: 50                           # geometry_msgs/WrenchStamped (commanded)
-    disturbance: 50                      # geometry_msgs/WrenchStamped (estimated)
-    actuators: 50                        # sensor_msgs/JointState
