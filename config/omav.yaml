@@ -36,6 +36,7 @@ vehicle:
     #   newton_iterations: 3             # per 200 Hz tick, from the previous tick's solution
     #   smoothing_N: 0.05                # ε of (T² + ε²)^(3/4), the smoothed T^(3/2)
     #   thrust_cap_fraction: 0.95        # of a unit's maximum thrust
+    #   thrust_floor_fraction: 0.1       # of it: keeps every tilting unit loaded (tilt defined)
     #   cap_penalty_1_N: 100.0           # weight of the cap
     #   null_tilt_rate_fraction: 0.5     # of tilt_rate_limit_rad_s the null-space motion may use
   wrench_limits:                         # body-frame box limits (eq. 15), per axis
@@ -149,13 +150,15 @@ scenarios:
   flip:                                  # one full turn about the body x axis (roll), in 12 s:
     type: rotation                       # faster, the tilts outrun their 3 rad/s slew limit;
     duration_s: 16.0                     # about body y the x-arm units must reverse thrust
-    position_m: [0.0, 0.0, 1.0]          # (a π tilt jump) at 90°: lost at any speed tried
+    position_m: [0.0, 0.0, 1.0]          # (a π tilt jump) at 90°: lost with the pseudo-inverse,
+                                         # flown in 12 s with allocation method min_power
     axis_B: [1.0, 0.0, 0.0]
     angle_deg: 360.0
     start_s: 1.0
     rotation_time_s: 12.0
   # hover-90 is marginal: at 90° the x-arm units carry ~0 thrust and their tilt is undefined;
-  # it holds with the default disturbances (the tilt term loads them), lost with them off.
+  # it holds with the default disturbances (the tilt term loads them), lost with them off,
+  # unless vehicle.allocation.method is min_power (its thrust floor keeps them loaded).
   hover-90:                              # pitch up to 90° in 3 s, then hover there
     type: rotation
     duration_s: 10.0

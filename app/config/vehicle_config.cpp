@@ -170,6 +170,8 @@ VehicleConfig parse_vehicle(const YamlNode& root) {
         if (mp.has("smoothing_N")) p.smoothing_N = mp.in_range("smoothing_N", 1e-6, 10.0);
         if (mp.has("thrust_cap_fraction")) p.thrust_cap_fraction = mp.in_range("thrust_cap_fraction", 0.5, 1.0);
         if (mp.has("cap_penalty_1_N")) p.cap_penalty_1_N = mp.in_range("cap_penalty_1_N", 1e-3, 1e6);
+        if (mp.has("thrust_floor_fraction"))
+          p.thrust_floor_fraction = mp.in_range("thrust_floor_fraction", 0.0, 0.45);
         if (mp.has("null_tilt_rate_fraction"))
           p.null_tilt_rate_fraction = mp.in_range("null_tilt_rate_fraction", 0.01, 1.0);
       }
@@ -233,6 +235,7 @@ KeyField vehicle_keys() {
                                                                            value("smoothing_N"),
                                                                            value("thrust_cap_fraction"),
                                                                            value("cap_penalty_1_N"),
+                                                                           value("thrust_floor_fraction"),
                                                                            value("null_tilt_rate_fraction")}))})),
                       key("wrench_limits", mapping({value("force_N"), value("torque_Nm")}))}));
 }

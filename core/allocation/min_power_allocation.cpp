@@ -25,6 +25,8 @@ MinPowerAllocation::MinPowerAllocation(const PlatformGeometry& g, const AllocMat
   require(p.newton_iterations >= 1 && p.newton_iterations <= 50, "newton_iterations must be in [1, 50]");
   require(p.smoothing_N > 0.0 && p.smoothing_N <= 10.0, "smoothing_N must be in (0, 10] N");
   require(p.thrust_cap_fraction > 0.0 && p.thrust_cap_fraction <= 1.0, "thrust_cap_fraction must be in (0, 1]");
+  require(p.thrust_floor_fraction >= 0.0 && p.thrust_floor_fraction < p.thrust_cap_fraction,
+          "thrust_floor_fraction must be in [0, thrust_cap_fraction)");
   require(p.cap_penalty_1_N > 0.0 && std::isfinite(p.cap_penalty_1_N), "cap_penalty_1_N must be > 0");
   require(p.null_tilt_rate_fraction > 0.0 && p.null_tilt_rate_fraction <= 1.0,
           "null_tilt_rate_fraction must be in (0, 1]");
@@ -42,7 +44,9 @@ MinPowerAllocation::MinPowerAllocation(const PlatformGeometry& g, const AllocMat
     c += u.tilt_locked ? 1 : 2;
     weight_[i] = 1.0 / std::sqrt(static_cast<double>(u.rotors));
     const double w = g_.rotor.speed_max_rad_s;
-    cap_N_[i] = p.thrust_cap_fraction * static_cast<double>(u.rotors) * g_.rotor.thrust_coeff_N_s2 * w * w;
+    const double unit_max_N = static_cast<double>(u.rotors) * g_.rotor.thrust_coeff_N_s2 * w * w;
+    cap_N_[i] = p.thrust_cap_fraction * unit_max_N;
+    floor_N_[i] = p.thrust_floor_fraction * unit_max_N;
   }
 }
 
@@ -93,6 +97,16 @@ double MinPowerAllocation::objective(const AllocVector& X, AllocVector* grad, Al
       J += 0.5 * rho * e * e;
       g2 += rho * e * u;
       h2 += rho * (u * u.transpose() + e / r * (Eigen::Matrix2d::Identity() - u * u.transpose()));
+    } else if (r < floor_N_[i] && r > kHoldThrust_N) {
+      // Floor: ρ/2 (T_lo − r)². Not convex (r is); its Hessian is replaced by the radial part
+      // ρ u uᵀ (Gauss-Newton), so Newton's matrix stays positive definite. hess_exact adds the
+      // tangential term −ρ (T_lo − r)/r (I − u uᵀ) for the derivative tests.
+      const double e = floor_N_[i] - r;
+      const Eigen::Vector2d u = x / r;
+      J += 0.5 * rho * e * e;
+      g2 -= rho * e * u;
+      h2 += rho * u * u.transpose();
+      if (hess_exact_) h2 -= rho * e / r * (Eigen::Matrix2d::Identity() - u * u.transpose());
     }
     if (grad) grad->segment<2>(c) = g2;
     if (hess) hess->block<2, 2>(c, c) = h2;

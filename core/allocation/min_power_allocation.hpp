@@ -8,10 +8,15 @@
 // n_i rotors draws
 //   P_i = n_i k_m (T_i / (n_i k_f))^{3/2} = k_m k_f^{-3/2} · n_i^{-1/2} · T_i^{3/2}.
 // So the allocation minimises, over z,
-//   J(z) = Σ_i n_i^{-1/2} ψ(X_i)  +  ρ/2 Σ_i [max(0, ‖X_i‖ − T_hi,i)²]           (power, thrust cap)
+//   J(z) = Σ_i n_i^{-1/2} ψ(X_i)  +  ρ/2 Σ_i [max(0, ‖X_i‖ − T_hi,i)² + max(0, T_lo,i − ‖X_i‖)²]
+//                                                          (power, thrust cap, thrust floor)
 //   ψ(x) = (‖x‖² + ε²)^{3/4}      (T^{3/2}, smoothed at zero thrust where its curvature is infinite)
 // (for a tilt-locked unit X_i is its scalar thrust and a negative thrust is penalised like
-// one above the cap). J is strictly convex in X, hence in z: one minimum, continuous in w.
+// one above the cap). The floor T_lo,i keeps a free unit loaded: unloaded, the power optimum
+// leaves a unit that cannot help (e.g. the x-arm units at 90° of pitch) near zero thrust,
+// where its tilt angle is undefined and jumps faster than a servo turns (the vehicle was lost
+// in hover-90 without it). Without the floor J is strictly convex in X, hence in z; the floor
+// makes it non-convex near zero thrust, handled by Newton with its Gauss-Newton part.
 // Σ ω² (= Σ T_i / k_f) was not chosen: it is a sum of norms, minimised on faces where the
 // optimum jumps between units as w moves, and it is not the power (docs/allocation.md has
 // both measured).
@@ -42,6 +47,7 @@ struct MinPowerParams {
   int newton_iterations{3};             // per tick, from the previous tick's z
   double smoothing_N{0.05};             // ε of ψ [N]
   double thrust_cap_fraction{0.95};     // T_hi,i = fraction · the unit's maximum thrust
+  double thrust_floor_fraction{0.1};    // T_lo,i: below it a free unit's tilt is ill-defined
   double cap_penalty_1_N{100.0};        // ρ [1/N]: J's units are N^{3/2}
   double null_tilt_rate_fraction{0.5};  // of α̇_max · dt the null-space motion may use per tick
   double period_s{0.005};               // the allocation period dt [s]
@@ -62,6 +68,8 @@ class MinPowerAllocation {
 
   /// J at X, with its gradient and Hessian in X when asked (tests: finite differences).
   double objective(const AllocVector& X, AllocVector* grad, AllocSquare* hess) const noexcept;
+  /// Tests: objective()'s Hessian with the floor's exact (indefinite) term instead of Newton's.
+  void set_exact_hessian(bool exact) noexcept { hess_exact_ = exact; }
 
   const NullBasis& N() const noexcept { return N_; }
   const NullVector& z() const noexcept { return z_; }
@@ -77,6 +85,8 @@ class MinPowerAllocation {
   NullVector z_;
   double weight_[kMaxTiltUnits]{};     // n_i^{-1/2}
   double cap_N_[kMaxTiltUnits]{};      // T_hi,i
+  double floor_N_[kMaxTiltUnits]{};    // T_lo,i
+  bool hess_exact_{false};
   int col_[kMaxTiltUnits]{};           // first column of unit i in X
   std::uint64_t fallbacks_{0};
   std::uint64_t rate_limited_{0};

@@ -49,7 +49,7 @@ set(OMAV_CROSS_GTEST_FILTER "-*DeathTest*" CACHE STRING
 # runs them too.
 # (A plain variable, not a cache entry, so that editing the list reaches existing build dirs.)
 set(OMAV_CROSS_SLOW_CASES
-    "NmpcController.ClosedLoopFigureEight*:NmpcController.LeadAndLateralForceBound*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*:NmpcController.WarmStartNeverNeedsMoreQpIterations*:NmpcController.ForcedEarlyTermination*")
+    "NmpcController.ClosedLoopFigureEight*:NmpcController.LeadAndLateralForceBound*:EkfConsistency.*:RiccatiIpm.NmpcSizedRandomInstances*:NmpcController.WarmStartNeverNeedsMoreQpIterations*:NmpcController.ForcedEarlyTermination*:MinPowerAllocation.ThrustCap*:MinPowerAllocation.ThrustFloor*:MinPowerAllocation.ConvergesToTheIndependentMinimum*")
 option(OMAV_CROSS_FULL "Emulated run includes OMAV_CROSS_SLOW_CASES" OFF)
 set(_filter "${OMAV_CROSS_GTEST_FILTER}")
 if(NOT OMAV_CROSS_FULL AND OMAV_CROSS_SLOW_CASES)

@@ -194,7 +194,7 @@ std::string explicit_geometry_text() {
   if (m == std::string::npos) return text;  // the key test then names the unread keys
   return text.substr(0, m) +
          "    method: min_power\n    min_power: {newton_iterations: 3, smoothing_N: 0.05, thrust_cap_fraction: 0.95,"
-         " cap_penalty_1_N: 100, null_tilt_rate_fraction: 0.5}\n" +
+         " thrust_floor_fraction: 0.1, cap_penalty_1_N: 100, null_tilt_rate_fraction: 0.5}\n" +
          text.substr(m + method.size());
 }
 

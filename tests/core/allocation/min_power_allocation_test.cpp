@@ -103,13 +103,15 @@ TEST(MinPowerAllocation, ObjectiveGradientAndHessianMatchCentralDifferences) {
       g.units[4].tilt_locked = true;
     }
     const Allocator a(g);
-    const MinPowerAllocation mp(g, a.A(), MinPowerParams{});
+    MinPowerAllocation mp(g, a.A(), MinPowerParams{});
+    mp.set_exact_hessian(true);  // the floor's tangential term too (Newton uses its PSD part)
     const int m = static_cast<int>(a.A().cols());
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> x(-25.0, 25.0);
     for (int k = 0; k < 20; ++k) {
       AllocVector X(m);
       for (int j = 0; j < m; ++j) X(j) = x(rng);  // includes units above the 19 N cap and < 0
+      if (k % 2 == 1) X.segment(0, 2) *= 0.05;      // and a unit below the 2 N floor
       AllocVector grad(m);
       AllocSquare hess(m, m);
       mp.objective(X, &grad, &hess);
@@ -150,9 +152,14 @@ TEST(MinPowerAllocation, ConvergesToTheIndependentMinimumOfShaftPowerAndKeepsThe
     const AllocVector X_ref = compass_minimum(g, mp.min_power()->N(), X0);
     // Where the unconstrained optimum puts a unit above the thrust cap (0.95 of its maximum)
     // the allocation keeps the margin instead: compared where the cap is not active.
-    double T_max_ref = 0.0;
-    for (int i = 0; i < 6; ++i) T_max_ref = std::max(T_max_ref, std::hypot(X_ref(2 * i), X_ref(2 * i + 1)));
-    if (T_max_ref > 0.95 * 20.0) continue;
+    // Likewise below the thrust floor (0.1 of the maximum: 2 N).
+    double T_max_ref = 0.0, T_min_ref = 1e9;
+    for (int i = 0; i < 6; ++i) {
+      const double T = std::hypot(X_ref(2 * i), X_ref(2 * i + 1));
+      T_max_ref = std::max(T_max_ref, T);
+      T_min_ref = std::min(T_min_ref, T);
+    }
+    if (T_max_ref > 0.95 * 20.0 || T_min_ref < 0.1 * 20.0) continue;
     const double P_ref = shaft_power_W(g, X_ref);
     const double P_mp = shaft_power_W(g, X_of(mp, rm));
     EXPECT_NEAR(rm.rotor_power_W, P_mp, 1e-9 * P_mp);
@@ -253,6 +260,36 @@ TEST(MinPowerAllocation, ThrustCapAvoidsSaturationWhereThePseudoInverseSaturates
   EXPECT_GT(pinv_sat, 20);
   EXPECT_LE(2 * mp_sat, pinv_sat);  // measured 20 vs 89
   EXPECT_EQ(mp_sat_only, 0);
+}
+
+TEST(MinPowerAllocation, ThrustFloorKeepsEveryTiltingUnitLoaded) {
+  // The pseudo-inverse leaves units that cannot help near zero thrust (a pure lateral force
+  // along an arm: the units on that arm tilt about it and cannot push along it); their tilt
+  // is then undefined. The floor (0.1 of 20 N) keeps each above ~2 N through the null space.
+  const PlatformGeometry g = dodecacopter();
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> f(-30.0, 30.0), t(-2.0, 2.0);
+  int pinv_below = 0, checked = 0;
+  for (int k = 0; k < 60; ++k) {
+    // Wrenches of a steep attitude: weight mostly along the body x axis (arm 0's axis).
+    const Wrench w{Vec3(30.0 + 0.5 * f(rng), 0.3 * f(rng), 0.3 * f(rng)), Vec3(t(rng), t(rng), t(rng))};
+    Allocator pinv(g), mp(g, min_power());
+    AllocationResult rp, rm;
+    ASSERT_TRUE(pinv.allocate(w, Vec6::Zero(), rp));
+    for (int s = 0; s < 1500; ++s) ASSERT_TRUE(mp.allocate(w, Vec6::Zero(), rm));
+    if (rm.saturated) continue;
+    ++checked;
+    double min_p = 1e9, min_m = 1e9;
+    for (int i = 0; i < 6; ++i) {
+      min_p = std::min(min_p, rp.unit_thrust_N[static_cast<std::size_t>(i)]);
+      min_m = std::min(min_m, rm.unit_thrust_N[static_cast<std::size_t>(i)]);
+    }
+    if (min_p < 2.0) ++pinv_below;
+    EXPECT_GE(min_m, 0.95 * 2.0) << "wrench " << k;
+    EXPECT_LE((rm.wrench_achieved.stacked() - w.stacked()).norm(), 1e-9 * w.stacked().norm());
+  }
+  EXPECT_GE(checked, 40);
+  EXPECT_GE(pinv_below, 20);  // the case exists: the pseudo-inverse unloads units
 }
 
 TEST(MinPowerAllocation, AllocateDoesNotAllocateHeap) {
