@@ -47,6 +47,7 @@ MinPowerAllocation::MinPowerAllocation(const PlatformGeometry& g, const AllocMat
     const double unit_max_N = static_cast<double>(u.rotors) * g_.rotor.thrust_coeff_N_s2 * w * w;
     cap_N_[i] = p.thrust_cap_fraction * unit_max_N;
     floor_N_[i] = p.thrust_floor_fraction * unit_max_N;
+    floor_now_N_[i] = floor_N_[i];
   }
 }
 
@@ -97,11 +98,11 @@ double MinPowerAllocation::objective(const AllocVector& X, AllocVector* grad, Al
       J += 0.5 * rho * e * e;
       g2 += rho * e * u;
       h2 += rho * (u * u.transpose() + e / r * (Eigen::Matrix2d::Identity() - u * u.transpose()));
-    } else if (r < floor_N_[i] && r > kHoldThrust_N) {
+    } else if (r < floor_now_N_[i] && r > kHoldThrust_N) {
       // Floor: ρ/2 (T_lo − r)². Not convex (r is); its Hessian is replaced by the radial part
       // ρ u uᵀ (Gauss-Newton), so Newton's matrix stays positive definite. hess_exact adds the
       // tangential term −ρ (T_lo − r)/r (I − u uᵀ) for the derivative tests.
-      const double e = floor_N_[i] - r;
+      const double e = floor_now_N_[i] - r;
       const Eigen::Vector2d u = x / r;
       J += 0.5 * rho * e * e;
       g2 -= rho * e * u;
@@ -119,6 +120,17 @@ bool MinPowerAllocation::solve(const AllocVector& X0, AllocVector& X, AllocVecto
   const int k = static_cast<int>(N_.cols());
   const NullVector z_prev = z_;
   NullVector z = z_;
+  // The floor this tick: at most half the mean unit thrust the pseudo-inverse gives, so a small
+  // total thrust (spin-up, touchdown) is not turned into units pushing against each other.
+  {
+    double mean_T = 0.0;
+    for (int i = 0; i < g_.n_units; ++i) {
+      const int c = col_[i];
+      mean_T += g_.units[static_cast<std::size_t>(i)].tilt_locked ? std::abs(X0(c)) : std::hypot(X0(c), X0(c + 1));
+    }
+    mean_T /= static_cast<double>(g_.n_units);
+    for (int i = 0; i < g_.n_units; ++i) floor_now_N_[i] = std::min(floor_N_[i], 0.5 * mean_T);
+  }
   AllocVector gX(m);
   AllocSquare HX(m, m);
   X = X0 + N_ * z;

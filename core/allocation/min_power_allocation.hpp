@@ -48,6 +48,7 @@ struct MinPowerParams {
   double smoothing_N{0.05};             // ε of ψ [N]
   double thrust_cap_fraction{0.95};     // T_hi,i = fraction · the unit's maximum thrust
   double thrust_floor_fraction{0.1};    // T_lo,i: below it a free unit's tilt is ill-defined
+                                        // (each tick at most half the mean unit thrust of A⁺w)
   double cap_penalty_1_N{100.0};        // ρ [1/N]: J's units are N^{3/2}
   double null_tilt_rate_fraction{0.5};  // of α̇_max · dt the null-space motion may use per tick
   double period_s{0.005};               // the allocation period dt [s]
@@ -85,7 +86,8 @@ class MinPowerAllocation {
   NullVector z_;
   double weight_[kMaxTiltUnits]{};     // n_i^{-1/2}
   double cap_N_[kMaxTiltUnits]{};      // T_hi,i
-  double floor_N_[kMaxTiltUnits]{};    // T_lo,i
+  double floor_N_[kMaxTiltUnits]{};    // T_lo,i as configured
+  double floor_now_N_[kMaxTiltUnits]{}; // this tick's: min(T_lo,i, mean unit thrust of A⁺w / 2)
   bool hess_exact_{false};
   int col_[kMaxTiltUnits]{};           // first column of unit i in X
   std::uint64_t fallbacks_{0};

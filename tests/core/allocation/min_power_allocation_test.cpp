@@ -265,7 +265,8 @@ TEST(MinPowerAllocation, ThrustCapAvoidsSaturationWhereThePseudoInverseSaturates
 TEST(MinPowerAllocation, ThrustFloorKeepsEveryTiltingUnitLoaded) {
   // The pseudo-inverse leaves units that cannot help near zero thrust (a pure lateral force
   // along an arm: the units on that arm tilt about it and cannot push along it); their tilt
-  // is then undefined. The floor (0.1 of 20 N) keeps each above ~2 N through the null space.
+  // is then undefined. The floor (0.1 of 20 N, at most half the mean unit thrust) keeps each
+  // above it through the null space.
   const PlatformGeometry g = dodecacopter();
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> f(-30.0, 30.0), t(-2.0, 2.0);
@@ -279,17 +280,40 @@ TEST(MinPowerAllocation, ThrustFloorKeepsEveryTiltingUnitLoaded) {
     for (int s = 0; s < 1500; ++s) ASSERT_TRUE(mp.allocate(w, Vec6::Zero(), rm));
     if (rm.saturated) continue;
     ++checked;
-    double min_p = 1e9, min_m = 1e9;
+    double min_p = 1e9, min_m = 1e9, mean_p = 0.0;
     for (int i = 0; i < 6; ++i) {
       min_p = std::min(min_p, rp.unit_thrust_N[static_cast<std::size_t>(i)]);
       min_m = std::min(min_m, rm.unit_thrust_N[static_cast<std::size_t>(i)]);
+      mean_p += rp.unit_thrust_N[static_cast<std::size_t>(i)] / 6.0;
     }
-    if (min_p < 2.0) ++pinv_below;
-    EXPECT_GE(min_m, 0.95 * 2.0) << "wrench " << k;
+    const double floor_N = std::min(2.0, 0.5 * mean_p);  // the floor is at most half the mean
+    if (min_p < floor_N) ++pinv_below;
+    EXPECT_GE(min_m, 0.95 * floor_N) << "wrench " << k;
     EXPECT_LE((rm.wrench_achieved.stacked() - w.stacked()).norm(), 1e-9 * w.stacked().norm());
   }
   EXPECT_GE(checked, 40);
   EXPECT_GE(pinv_below, 20);  // the case exists: the pseudo-inverse unloads units
+}
+
+TEST(MinPowerAllocation, ASmallTotalThrustIsNotTurnedIntoInternalForces) {
+  // Spin-up / touchdown: a light wrench (about 1 N per unit). The floor shrinks to half the
+  // mean unit thrust of A⁺w, so no unit is loaded against another: the summed unit thrust stays
+  // the pseudo-inverse's (a 2 N floor would add internal forces: ≥ 12 N in all).
+  const PlatformGeometry g = dodecacopter();
+  for (const Wrench& w : {Wrench{Vec3(0.5, -0.3, 6.0), Vec3(0.1, -0.05, 0.05)},
+                          Wrench{Vec3(-0.2, 0.4, 3.0), Vec3(-0.05, 0.08, 0.0)}}) {
+    Allocator pinv(g), mp(g, min_power());
+    AllocationResult rp, rm;
+    ASSERT_TRUE(pinv.allocate(w, Vec6::Zero(), rp));
+    for (int t = 0; t < 1500; ++t) ASSERT_TRUE(mp.allocate(w, Vec6::Zero(), rm));
+    double sum_p = 0.0, sum_m = 0.0;
+    for (int i = 0; i < 6; ++i) {
+      sum_p += rp.unit_thrust_N[static_cast<std::size_t>(i)];
+      sum_m += rm.unit_thrust_N[static_cast<std::size_t>(i)];
+    }
+    EXPECT_LE(sum_m, 1.02 * sum_p) << w.f_B_N.transpose();
+    EXPECT_LE((rm.wrench_achieved.stacked() - w.stacked()).norm(), 1e-9 * w.stacked().norm());
+  }
 }
 
 TEST(MinPowerAllocation, AllocateDoesNotAllocateHeap) {
