@@ -56,10 +56,6 @@ class Allocator {
 
   /// Reset the tilt-continuity memory (e.g. to the measured servo angles before arming).
   void set_previous_tilt(const std::array<double, kMaxTiltUnits>& tilt_rad) noexcept;
-  /// Back to the pseudo-inverse's solution (min-power: z = 0), e.g. on arming.
-  void reset_null_space() noexcept {
-    if (min_power_) min_power_->reset();
-  }
 
   AllocationMethod method() const noexcept { return method_; }
   /// The min-power stage (nullptr with the pseudo-inverse).
