@@ -177,22 +177,40 @@ TEST(MinPowerAllocation, ConvergesToTheIndependentMinimumOfShaftPowerAndKeepsThe
 }
 
 TEST(MinPowerAllocation, NewtonReachesTheOptimumInAFewStepsWhenTheRateAllowsIt) {
-  // One call from z = 0 with the rate limit out of the way (dt = 1 s): the damped Newton
-  // steps converge quadratically; compared with 3000 ticks of the real-time setting.
+  // One call from z = 0 with the rate limit out of the way (dt = 1 s), compared with 3000 ticks
+  // of the real-time setting. Where no unit ends at the thrust floor the objective is smooth and
+  // convex and the damped Newton steps converge quadratically: 4 steps reach 1e-7. Where a unit
+  // ends at the floor, Newton uses the floor's Gauss-Newton Hessian (its exact one is
+  // indefinite) and converges linearly (≈ 10× per step measured): 12 steps reach 1e-7. Which
+  // random wrenches put a unit at the floor differs between x86-64 and aarch64 (libm rounding).
   const PlatformGeometry g = dodecacopter();
   std::mt19937 rng(13);
+  int smooth = 0;
   for (int k = 0; k < 20; ++k) {
     const Wrench w = random_wrench(rng);
-    AllocationParams one = min_power(1.0);
-    one.min_power.null_tilt_rate_fraction = 1.0;
-    one.min_power.newton_iterations = 4;
-    Allocator fast(g, one), slow(g, min_power());
-    AllocationResult rf, rs;
-    ASSERT_TRUE(fast.allocate(w, Vec6::Zero(), rf));
+    Allocator slow(g, min_power());
+    AllocationResult rs;
     for (int t = 0; t < 3000; ++t) ASSERT_TRUE(slow.allocate(w, Vec6::Zero(), rs));
     if (rs.saturated) continue;
-    EXPECT_NEAR(rf.rotor_power_W, rs.rotor_power_W, 1e-7 * rs.rotor_power_W) << "wrench " << k;
+    // At the floor: a unit within 1 % of min(0.1 T_max, half the mean unit thrust of A⁺w).
+    const AllocVector X = X_of(slow, rs);
+    const AllocVector X0 = slow.A_pinv() * w.stacked();
+    double mean_T0 = 0.0;
+    for (int i = 0; i < 6; ++i) mean_T0 += std::hypot(X0(2 * i), X0(2 * i + 1)) / 6.0;
+    const double floor_N = std::min(0.1 * 20.0, 0.5 * mean_T0);
+    bool at_floor = false;
+    for (int i = 0; i < 6; ++i) at_floor |= std::hypot(X(2 * i), X(2 * i + 1)) < 1.01 * floor_N;
+    AllocationParams one = min_power(1.0);
+    one.min_power.null_tilt_rate_fraction = 1.0;
+    one.min_power.newton_iterations = at_floor ? 12 : 4;
+    Allocator fast(g, one);
+    AllocationResult rf;
+    ASSERT_TRUE(fast.allocate(w, Vec6::Zero(), rf));
+    EXPECT_NEAR(rf.rotor_power_W, rs.rotor_power_W, 1e-7 * rs.rotor_power_W)
+        << "wrench " << k << (at_floor ? " (a unit at the floor)" : "");
+    smooth += at_floor ? 0 : 1;
   }
+  EXPECT_GE(smooth, 10);
 }
 
 TEST(MinPowerAllocation, HoverIsThePseudoInverseByHandDerivation) {
