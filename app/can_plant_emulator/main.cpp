@@ -3,7 +3,11 @@
 // from omav_fc's node, drives the simulated plant (sim_hal/plant, config `sim:`) in real
 // time, publishes uavcan.equipment.esc.Status (one node per ESC) and actuator.Status (one
 // node per servo) and streams the plant's state to omav_fc over loopback UDP (packet format:
-// drivers/udp_state/state_packet.hpp; stamp_ns is this process's CLOCK_MONOTONIC). A program,
+// drivers/udp_state/state_packet.hpp; stamp_ns is this process's CLOCK_MONOTONIC) and/or, with
+// --state-out dds|both, as ROS 2 nav_msgs/Odometry over DDS (odometry_out.hpp; issue 13: pose
+// in dds.world_frame_id, twist in dds.body_frame_id as REP 105 says, header.stamp the same
+// CLOCK_MONOTONIC instant; domain dds.domain_id or --dds-domain; CYCLONEDDS_URI unset: the
+// loopback-only configuration config/cyclonedds-loopback.xml). A program,
 // so it lives in app/: it reads the config through app/config, maps raw commands to rotor
 // speeds with the driver's map (drivers/can_hal/rotor_raw_map.hpp) and takes its clock and
 // SIGINT/SIGTERM handling from app/runtime.
@@ -11,7 +15,7 @@
 //   can_plant_emulator [--config FILE] [--iface vcan0] [--state-port 47800] [--duration S]
 //                      [--telemetry-hz 20] [--start X,Y,Z] [--silent-esc SLOT --fault-at S]
 //                      [--esc-errors SLOT] [--fifo PRIO] [--scenario NAME] [--wait-for-arm]
-//                      [--phase-us US] [--lead-us US]
+//                      [--phase-us US] [--lead-us US] [--state-out udp|dds|both] [--dds-domain N]
 //
 // Timing (real time, CLOCK_MONOTONIC): one wake-up per state period (1/state_rate, 5 ms) on a
 // grid phased --phase-us (default: omav_fc's allocation phase from the config − --lead-us,
@@ -41,7 +45,9 @@
 #include <iostream>
 #include <string>
 
+#include "app/can_plant_emulator/odometry_out.hpp"
 #include "app/config/can_config.hpp"
+#include "app/config/dds_config.hpp"
 #include "app/config/runtime_config.hpp"
 #include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
@@ -99,6 +105,8 @@ int main(int argc, char** argv) {
   std::string scenario_name;
   bool wait_for_arm = false;
   int phase_us = -1, lead_us = 1000;
+  std::string state_out_kind = "udp";
+  int dds_domain = -1;
   app.add_option("--config", config, "configuration file");
   app.add_option("--iface", iface, "CAN interface");
   app.add_option("--state-port", port, "UDP port of omav_fc's state input on 127.0.0.1")->check(CLI::Range(1, 65535));
@@ -118,16 +126,26 @@ int main(int argc, char** argv) {
                  "runtime allocation phase − --lead-us)");
   app.add_option("--lead-us", lead_us, "how long before omav_fc's allocation tick a state sample is sent")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--state-out", state_out_kind,
+                 "udp (default): the state packet to 127.0.0.1:--state-port; dds: nav_msgs/Odometry on "
+                 "rt/<dds.namespace>/odometry; both")
+      ->check(CLI::IsMember({"udp", "dds", "both"}));
+  app.add_option("--dds-domain", dds_domain, "--state-out dds|both: ROS domain id (default: the config's dds.domain_id)")
+      ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
+  const bool udp_out = state_out_kind != "dds", dds_out = state_out_kind != "udp";
 
   omav::config::CanConfig cc;
   omav::sim::PlantParams pp;
   omav::RigidBodyState x0;
+  omav::config::DdsConfig dds_cfg;
   try {
     const auto root = omav::config::YamlNode::load_file(config);
     const auto vehicle = omav::config::parse_vehicle(root);
     pp = omav::config::parse_sim(root, vehicle, true);
     cc = omav::config::parse_can(root);
+    dds_cfg = omav::config::parse_dds(root);
+    if (dds_domain >= 0) dds_cfg.domain_id = static_cast<std::uint32_t>(dds_domain);
     if (phase_us < 0)
       phase_us = static_cast<int>(omav::config::parse_runtime(root).allocation.phase_ns / 1000) - lead_us;
     if (!scenario_name.empty()) {
@@ -164,9 +182,18 @@ int main(int argc, char** argv) {
     return 1;
   }
   omav::drivers::udp_state::UdpStateSender state_out;
-  if (!state_out.open(static_cast<std::uint16_t>(port), &err)) {
+  if (udp_out && !state_out.open(static_cast<std::uint16_t>(port), &err)) {
     std::cerr << "can_plant_emulator: " << err << "\n";
     return 1;
+  }
+  omav::emu::OdometryOut odometry_out;
+  if (dds_out) {
+    try {
+      odometry_out.open(dds_cfg);
+    } catch (const std::exception& e) {
+      std::cerr << "can_plant_emulator: dds: " << e.what() << "\n";
+      return 1;
+    }
   }
   if (fifo > 0) {
     sched_param sp{};
@@ -352,12 +379,13 @@ int main(int argc, char** argv) {
     if (!released && (seq % static_cast<std::uint32_t>(std::max<long>(1, telem_every / state_every))) == 0)
       publish_telemetry(false);
     pub.flush();  // this wake-up's telemetry: one sendmmsg
-    // 3. State to omav_fc: the state at plant_ns, stamped with it.
+    // 3. State to omav_fc: the state at plant_ns, stamped with it (UDP packet and/or odometry).
     {
       omav::hal::StateMeasurement m = plant.measure();
       m.stamp_ns = plant_ns;
       m.seq = ++seq;
-      if (state_out.send(m)) ++states;
+      if (udp_out && state_out.send(m)) ++states;
+      if (dds_out) odometry_out.publish(m.x, plant_ns);
     }
     if (seq % 20 == 0) can.service();  // link check at 10 Hz (two ioctls): a flap heals fast
     // 4. Real time: sleep to the next grid point (one clock read per wake-up: under
@@ -376,7 +404,7 @@ int main(int argc, char** argv) {
   std::printf("emulator: kernel_drops=%llu rx_frames=%llu sock_rx=%llu sock_errors=%llu raw_commands=%llu array_commands=%llu bad_payloads=%llu foreign=%llu states_sent=%llu "
               "late_commands=%llu pending_overflow=%llu plant_jumps=%llu phase_us=%d "
               "telemetry_frames=%llu telemetry_dropped=%llu telemetry_transfers=%llu telemetry_batches=%llu rx_batches=%llu crc_errors=%llu toggle_errors=%llu malformed=%llu "
-              "final_p_W=%.3f,%.3f,%.3f\n",
+              "odometry_published=%llu odometry_errors=%llu odometry_readers=%u final_p_W=%.3f,%.3f,%.3f\n",
               static_cast<unsigned long long>(can.counters().rx_kernel_drops.load()),
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(can.counters().rx_frames.load()),
               static_cast<unsigned long long>(can.counters().rx_errors.load()),
@@ -389,6 +417,8 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(pub.batches), static_cast<unsigned long long>(rx_batches),
               static_cast<unsigned long long>(c.crc_errors),
               static_cast<unsigned long long>(c.toggle_errors), static_cast<unsigned long long>(c.malformed),
-              x.p_W_m.x(), x.p_W_m.y(), x.p_W_m.z());
+              static_cast<unsigned long long>(odometry_out.published()),
+              static_cast<unsigned long long>(odometry_out.errors()), odometry_out.matched(), x.p_W_m.x(), x.p_W_m.y(),
+              x.p_W_m.z());
   return 0;
 }

@@ -23,6 +23,15 @@
 #                     hand-made esc.Status transfers from node 120: a bad CRC, a toggle error, a
 #                     missing end frame, a truncated payload; each is counted as such, tracking
 #                     and rate kept, no failsafe.
+#   MODE dds        : issue 13, the state over ROS 2 DDS: in one guest, the figure eight flown
+#                     twice against the emulator, first with the UDP state packet (outputs in
+#                     OUTDIR/fc_udp), then with the emulator publishing nav_msgs/Odometry
+#                     (--state-out dds) and `omav_fc --state dds` (OUTDIR/fc); the DDS flight's
+#                     RMSE within RMSE_TOL of the UDP flight's and of omav_sim's, rate kept, no
+#                     failsafe, odometry accepted, no heap or locks on the RT threads.
+#                     DDS inside the guest: CYCLONEDDS_URI = config/cyclonedds-loopback.xml
+#                     (interface lo, which the guest's init raises; unicast to 127.0.0.1, no
+#                     multicast); the guest's lo is its own kernel's, apart from the host's.
 # Environment: HIL_NOISE (off: fly/flood/malformed zero sim.noise in both runs; on), SCENARIO (figure8), TELEM_HZ (5; health timeouts scaled to 3.5 periods),
 # FAULT_AT (SECONDS/2), DOWN_S (0.25; CAN_HIL: the can_hil binary that flaps the link, default
 # next to omav_fc's build folder), RMSE_TOL (0.20), STATE_PORT (47811); FC_WRAP / EMU_WRAP: a
@@ -47,6 +56,42 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
   if [ "${OMAV_VCAN_GUEST:-}" = 1 ]; then for p in $(pgrep ksoftirqd); do chrt -f -p 90 "$p"; done; fi
   EXTRA=""
   [ "$MODE" = esc-silent ] && EXTRA="--silent-esc 3 --fault-at $FAULT_AT"
+  # One flight: the emulator (state out as $1: udp|dds) against omav_fc (--state hal|dds);
+  # outputs fc$2, fc$2.txt, emulator$2.txt. Sets FRC.
+  fly_pair() {
+    if [ "$1" = dds ]; then EMU_STATE="--state-out dds"; FC_STATE="--state dds"; else EMU_STATE=""; FC_STATE=""; fi
+    # The emulator receives at a priority above omav_fc's sending allocation thread (80).
+    chrt -f "${EMU_PRIO:-85}" ${EMU_WRAP:-} "$EMU" --config "$CFG" --iface vcan0 --state-port "$PORT" --scenario "$SCENARIO" \
+      --wait-for-arm --duration "$(echo "$SECS" | awk '{print $1+10}')" --telemetry-hz "$TELEM_HZ" $EXTRA $EMU_STATE \
+      > "$OUT/emulator$2.txt" 2>&1 &
+    EPID=$!
+    # DDS: the emulator's writer and omav_fc's reader find each other during omav_fc's start-up
+    # (unicast SPDP on lo); omav_fc arms only once a valid state arrived.
+    sleep 0.3
+    ${FC_WRAP:-} "$FC" --arm auto --hal can --iface vcan0 --state-port "$PORT" --config "$CFG" --scenario "$SCENARIO" \
+      --duration "$SECS" --out "$OUT/fc$2" $FC_STATE > "$OUT/fc$2.txt" 2>&1
+    FRC=$?
+    kill "$EPID" 2>/dev/null; wait "$EPID" 2>/dev/null
+  }
+  if [ "$MODE" = dds ]; then
+    # Cyclone's receive and delivery threads at SCHED_FIFO DDS_PRIO (default 70 = dds.fifo_priority):
+    # in the one-CPU guest the SCHED_FIFO flight threads otherwise leave them too little time
+    # and the odometry arrives stale (measured: 16 of 1118 samples received, 11 of them > 100 ms old).
+    T=""
+    # One receive thread ("recv"; Cyclone 0.10 cannot configure its recvUC/recvMC threads).
+    for n in ${DDS_THREADS:-recv dq.builtins}; do
+      T="$T<Thread name=\"$n\"><Scheduling><Class>realtime</Class><Priority>${DDS_PRIO:-70}</Priority></Scheduling></Thread>"
+    done
+    export CYCLONEDDS_URI="file://$ROOT/config/cyclonedds-loopback.xml,<Threads>$T</Threads><Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>"
+    ip -o link show lo > "$OUT/guest_lo.txt" 2>&1
+    fly_pair udp _udp
+    URC=$FRC
+    fly_pair dds ""
+    echo "fc_end_at=$(cut -d' ' -f1 /proc/uptime)" > "$OUT/fc_end.txt"
+    echo "omav_fc exit udp $URC dds $FRC"
+    [ "$URC" = 0 ] || exit "$URC"
+    exit $FRC
+  fi
   # The emulator receives at a priority above omav_fc's sending allocation thread (80).
   chrt -f "${EMU_PRIO:-85}" ${EMU_WRAP:-} "$EMU" --config "$CFG" --iface vcan0 --state-port "$PORT" --scenario "$SCENARIO" \
     --wait-for-arm --duration "$(echo "$SECS" | awk '{print $1+10}')" --telemetry-hz "$TELEM_HZ" $EXTRA \
@@ -98,7 +143,7 @@ fi
 # ---- host side ------------------------------------------------------------------------------
 # Nothing from an earlier run may be checked: the outputs are removed first.
 rm -rf "$OUT/fc" "$OUT/sim" "$OUT/fc_end.txt" "$OUT/fc.txt" "$OUT/emulator.txt" "$OUT/sim.txt" "$OUT/fault.txt" "$OUT/flap.txt" \
-       "$OUT/inject.log" "$OUT/inject.txt"
+       "$OUT/inject.log" "$OUT/inject.txt" "$OUT/fc_udp" "$OUT/fc_udp.txt" "$OUT/emulator_udp.txt" "$OUT/guest_lo.txt"
 CFG="$OUT/omav.yaml"
 TIMEOUT_S=$(echo "$TELEM_HZ" | awk '{print 3.5/$1}')
 # The guest's host-side stalls: the User-Mode Linux guest is one host process, and on the
@@ -110,10 +155,22 @@ STALE_PERIODS=${STALE_PERIODS:-15}
 sed -e "s/^\(    esc_timeout_s:\).*/\1 $TIMEOUT_S/" -e "s/^\(    servo_timeout_s:\).*/\1 $TIMEOUT_S/" \
     -e "s/^\(    stale_state_periods:\) *[0-9]*/\1 $STALE_PERIODS/" "$CFG0" > "$CFG"
 grep -q "^    stale_state_periods: $STALE_PERIODS" "$CFG" || { echo "FAIL: stale_state_periods not set in $CFG"; exit 1; }
+# dds: the guest's one CPU is shared by omav_fc's SCHED_FIFO threads, the emulator and
+# Cyclone's threads, and every syscall is a host round trip under UML: the DDS io thread's idle
+# poll is lowered to DDS_POLL_HZ (200; it still wakes on each odometry sample through its
+# waitset) and every output topic to DDS_OUT_HZ (10). Measured with the shipped 1000 / 50 Hz:
+# omav_fc's SCHED_OTHER main thread starved for ~9 s after start-up, arming refused.
+if [ "$MODE" = dds ]; then
+  awk -v poll="${DDS_POLL_HZ:-200}" -v out="${DDS_OUT_HZ:-10}" '
+       /^dds:/ {d=1; print; next} d && /^[^ #]/ {d=0; r=0}
+       d && /^  poll_rate_hz:/ {sub(/:.*/, ": " poll)} d && /^  rates_hz:/ {r=1; print; next}
+       d && r && /^    [a-z_]+:/ {sub(/:.*/, ": " out)} {print}' "$CFG" > "$CFG.tmp" && mv "$CFG.tmp" "$CFG"
+  grep -q "^  poll_rate_hz: ${DDS_POLL_HZ:-200}$" "$CFG" || { echo "FAIL: dds.poll_rate_hz not set in $CFG"; exit 1; }
+fi
 # fly: sensor noise off (sim.noise) in both runs. omav_fc --hal can logs the received state
 # samples (it has no truth) while omav_sim logs the truth, so with the configured noise
 # (2 mm/axis) omav_fc's position RMSE would carry ~3.5 mm of noise on top of omav_sim's ~4 mm.
-case $MODE in fly|flood|malformed) TRACK=1 ;; *) TRACK=0 ;; esac
+case $MODE in fly|flood|malformed|dds) TRACK=1 ;; *) TRACK=0 ;; esac
 if [ $TRACK = 1 ] && [ "${HIL_NOISE:-off}" = off ]; then
   awk '/^  noise:/ {n=1; print; next} n && /^(  [^ ]|[^ ])/ {n=0}
        n { sub(/:.*/, ": 0.0") } { print }' "$CFG" > "$CFG.tmp" && mv "$CFG.tmp" "$CFG"
@@ -170,6 +227,7 @@ if [ $TRACK = 1 ]; then
 fi
 HIL_CL_GUEST=1 "$ROOT/tools/vcan-run" sh "$0" "$MODE" "$FC" "$EMU" "$SIM" "$CFG0" "$SECS" "$OUT"
 VRC=$?
+[ -f "$OUT/fc_udp.txt" ] && { echo "---- omav_fc (UDP state)"; cat "$OUT/fc_udp.txt"; echo "---- emulator (UDP state)"; cat "$OUT/emulator_udp.txt"; }
 echo "---- omav_fc"; cat "$OUT/fc.txt"
 echo "---- emulator"; cat "$OUT/emulator.txt"
 [ -f "$OUT/flap.txt" ] && { echo "---- flap"; cat "$OUT/flap.txt"; }

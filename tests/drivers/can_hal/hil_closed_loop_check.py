@@ -52,6 +52,10 @@ print("measured: failsafe final_mode=%s reason=%s transitions=%s pd_ticks=%s out
       (fs["final_mode"], fs["reason"], fs["transitions"], fs["pd_ticks"], fs["output_errors"]))
 heap = {k: v["heap_allocations_after_arm"] for k, v in rt["threads"].items()}
 check(all(v == 0 for v in heap.values()), "no heap allocation in the real-time threads after arming (%s)" % heap)
+if mode == "dds":
+    locks = {k: v["lock_acquisitions_after_arm"] for k, v in rt["threads"].items()}
+    check(rt["monitor"]["hooks_installed"] is True and all(v == 0 for v in locks.values()),
+          "no lock acquisition in the real-time threads after arming, hooks installed (%s)" % locks)
 check(fs["nonfinite_commands_to_hal"] == 0, "no non-finite command reached the CAN HAL")
 writes = can.get("writes", 0)
 raw = int(emu.get("raw_commands", "0"))
@@ -121,6 +125,35 @@ elif mode == "malformed":
                       ("rx_missed_start", "frame after the toggle error"), ("rx_interrupted", "missing end"),
                       ("rx_telemetry_malformed", "truncated payload")):
         check(int(can.get(key, -1)) == rounds, "%s counted once per round: %s == %d (%s)" % (what, key, rounds, can.get(key)))
+elif mode == "dds":
+    # The same flight with the UDP state packet, flown first in the same guest: the DDS state
+    # path must track as well (RMSE within tol of it, and of omav_sim's).
+    tracking(tol)
+    udp_rt = load(out + "/fc_udp/runtime.json")
+    udp_met = load(out + "/fc_udp/metrics.json")
+    r_dds, r_udp = rmse3(met), rmse3(udp_met)
+    print("measured: position RMSE --state dds %.4f m, --state hal (UDP) %.4f m, ratio %.3f" % (r_dds, r_udp, r_dds / r_udp))
+    check(abs(udp_rt["flight_s"] - secs) < 1.0 and udp_rt["failsafe"]["pd_ticks"] == 0,
+          "the UDP reference flight flew the whole %.0f s without failsafe (%.2f s, pd_ticks %s)" %
+          (secs, udp_rt["flight_s"], udp_rt["failsafe"]["pd_ticks"]))
+    check(r_dds <= (1.0 + tol) * r_udp, "DDS-state RMSE %.4f m within %.0f %% of the UDP-state flight's %.4f m" %
+          (r_dds, 100 * tol, r_udp))
+    d = rt.get("dds", {})
+    od = d.get("odometry", {})
+    print("measured: dds %s" % json.dumps(d, sort_keys=True))
+    print("measured: sample_to_x0_us dds %s udp %s" % (rt.get("sample_to_x0_us"), udp_rt.get("sample_to_x0_us")))
+    check(d.get("state_input") == "dds", "omav_fc's state input was DDS odometry (%s)" % d.get("state_input"))
+    check(rt.get("can", {}).get("state_received", 0) == 0,
+          "no UDP state packet reached the DDS flight (can.state_received %s)" % rt.get("can", {}).get("state_received"))
+    pub = int(emu.get("odometry_published", "0"))
+    acc = int(od.get("accepted", 0))
+    want = 0.9 * 200.0 * flight_s
+    check(acc >= want and pub >= acc, "odometry accepted %d >= 90 %% of 200 Hz x %.1f s, published by the emulator %d" %
+          (acc, flight_s, pub))
+    bad = sum(int(od.get(k, 0)) for k in ("wrong_frame", "non_finite", "quaternion", "bad_stamp", "implausible",
+                                          "stamp_future"))
+    check(bad == 0, "no odometry refused as malformed or from the future (%d)" % bad)
+    check(int(od.get("stamp_too_old", 0)) <= 0.01 * max(1, acc), "stale odometry at most 1 %% (%s)" % od.get("stamp_too_old"))
 elif mode == "esc-silent":
     m = re.search(r"t=([\d.]+) s mode tracking -> failsafe \(reason actuator_error\)", fc_txt)
     arm = re.search(r"armed and tracking at t=([\d.]+) s", fc_txt)

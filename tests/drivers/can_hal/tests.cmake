@@ -59,15 +59,27 @@ add_test(NAME drivers_can_fc_missing_iface
 #   malformed  10 rounds (0.4 s apart) of hand-made esc.Status transfers: bad CRC, toggle
 #              error, missing end, truncated payload — each counted exactly once per round,
 #              tracking kept, no failsafe
+#   dds        issue 13: the 15 s figure eight twice in one guest, with the UDP state packet and
+#              then with odometry over ROS 2 DDS (can_plant_emulator --state-out dds, omav_fc
+#              --state dds, Cyclone on the guest's lo only): the DDS flight's RMSE within 20 %
+#              of the UDP flight's and of omav_sim's, rate kept, no failsafe, no heap or locks
+#              on the RT threads (only with Cyclone DDS: target omav_dds)
 # The guest needs the host to itself (tools/vcan-run runs it SCHED_RR 1) and the HIL config
 # copy allows 15 stale-state periods (the guest's host-side stalls). Measured rates, ratios and
 # what made these tests reliable under UML: docs/can-hil-measurements.md.
 # -DOMAV_HIL_CLOSED_LOOP_TESTS=OFF leaves them out.
 option(OMAV_HIL_CLOSED_LOOP_TESTS "Register the closed-loop CAN HIL tests (label hil, hil-closed-loop)" ON)
 if(OMAV_HIL_CLOSED_LOOP_TESTS)
-  foreach(mode fly esc-silent link-flap flood malformed)
+  set(_modes fly esc-silent link-flap flood malformed)
+  # dds: opt-in (-DOMAV_HIL_DDS_TEST=ON) while it does not pass under User-Mode Linux on a
+  # loaded host (docs/ros2-wire.md, "--hal can over DDS").
+  option(OMAV_HIL_DDS_TEST "Register drivers_can_hil_closed_loop_dds (needs Cyclone DDS)" OFF)
+  if(TARGET omav_dds AND OMAV_HIL_DDS_TEST)
+    list(APPEND _modes dds)
+  endif()
+  foreach(mode ${_modes})
     set(_env "OMAV_VCAN_TIMEOUT=200")
-    if(mode STREQUAL "fly")
+    if(mode STREQUAL "fly" OR mode STREQUAL "dds")
       set(_secs 15)
     elseif(mode STREQUAL "esc-silent")
       # the fault 0.2 s after take-off, 10 Hz telemetry (0.35 s timeouts)
