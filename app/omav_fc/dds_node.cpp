@@ -195,7 +195,9 @@ void DdsNode::io_loop() {
     if (w.write(msg)) bump(sent);
     else bump(c_.writes_failed);
   };
+  io_cpu_.start();
   while (!stop_.load(std::memory_order_acquire)) {
+    io_cpu_.begin();
     const std::int64_t now = mono_ns();
     if (m.odometry) {
       m.odometry->poll(now);
@@ -273,6 +275,7 @@ void DdsNode::io_loop() {
       st.add("dds_commands_refused", static_cast<std::int64_t>(c_.refused.load()));
       publish_msg(m.status_out, &st.msg(), c_.status_sent);
     }
+    io_cpu_.end();
     // Until the next odometry sample (woken at once: the hand-over adds no poll delay), at
     // most one poll period (the outputs' schedule).
     if (m.waitset > 0)
@@ -280,6 +283,7 @@ void DdsNode::io_loop() {
     else
       std::this_thread::sleep_for(poll_period);
   }
+  io_cpu_.finish();
 }
 
 // ---- command thread: commands in, replies out ------------------------------------------------
@@ -299,7 +303,9 @@ void DdsNode::command_loop() {
       reply(ops::refusal_text(ops::wire::kUnavailable, e.what()), false);
     }
   };
+  cmd_cpu_.start();
   while (!stop_.load(std::memory_order_acquire)) {
+    cmd_cpu_.begin();
     m.operator_in.take<std_msgs_msg_dds__String_>([&](const std_msgs_msg_dds__String_& msg, const dds_sample_info_t&) {
       bump(c_.operator_lines);
       dds::CommandText text;
@@ -380,8 +386,10 @@ void DdsNode::command_loop() {
             reply(ops::refusal_text(ops::wire::kUnavailable, e.what()), false);
           }
         });
+    cmd_cpu_.end();
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  cmd_cpu_.finish();
 }
 
 nlohmann::json DdsNode::summary() const {
@@ -401,7 +409,10 @@ nlohmann::json DdsNode::summary() const {
                              {"wrench", n(c_.wrench_sent)},
                              {"disturbance", n(c_.disturbance_sent)},
                              {"actuators", n(c_.actuators_sent)},
-                             {"predicted_path", n(c_.path_sent)}}}};
+                             {"predicted_path", n(c_.path_sent)}}},
+                   {"cpu", {{"io", io_cpu_.summary()},
+                            {"command", cmd_cpu_.summary()},
+                            {"other_threads_cpu_s", cyclone_threads_cpu()}}}};
   if (m.odometry) {
     const dds::DdsStateCounters& oc = m.odometry->counters();
     j["odometry"] = {{"received", n(oc.received)},         {"accepted", n(oc.accepted)},

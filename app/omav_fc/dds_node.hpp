@@ -30,6 +30,7 @@
 
 #include "app/config/dds_config.hpp"
 #include "app/flight/operator_command.hpp"
+#include "app/omav_fc/dds_thread_cpu.hpp"
 #include "app/ops/status_text.hpp"
 #include "core/reference/sampled_trajectory.hpp"
 #include "hal/state_input.hpp"
@@ -86,7 +87,9 @@ class DdsNode {
   void stop();
 
   const DdsNodeCounters& counters() const noexcept { return c_; }
-  /// runtime.json "dds": the topics' counters, the odometry input's, the sender clock.
+  /// runtime.json "dds": the topics' counters, the odometry input's, the sender clock, and
+  /// "cpu": the io and command threads' CPU (total and per wake-up, after stop()) and the CPU
+  /// seconds of Cyclone's own threads by name.
   nlohmann::json summary() const;
 
  private:
@@ -95,6 +98,7 @@ class DdsNode {
   void command_loop();
   std::unique_ptr<Impl> impl_;
   DdsNodeCounters c_;
+  ThreadCpuMeter io_cpu_, cmd_cpu_;
   std::atomic<bool> stop_{false};
   std::thread io_, cmd_;
 };

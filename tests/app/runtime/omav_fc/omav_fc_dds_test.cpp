@@ -547,6 +547,34 @@ TEST(OmavFcDds, FliesTheFigureEightReceivedAsMultiDofTrajectoryWithOdometryOverD
   EXPECT_GT(rt["dds"]["mocap"]["published"].get<std::uint64_t>(), 1000u);
   EXPECT_GT(rt["dds"]["odometry"]["accepted"].get<std::uint64_t>(), 1000u);
   EXPECT_EQ(rt["flight_modes"]["final_cause"], "touchdown");
+  // The DDS threads' CPU (runtime.json dds.cpu; docs/ros2-wire.md): the io thread wakes on each
+  // odometry sample (200 Hz) or after one poll period (dds.poll_rate_hz 1000), the command
+  // thread every 2 ms; each thread's CPU is below its wall time, and at least the per-wake-up
+  // CPU it recorded (≥ half the wake-ups took ≥ p50, so total ≥ 0.5 · p50 · n).
+  for (const char* th : {"io", "command"}) {
+    const json& c = rt["dds"]["cpu"][th];
+    const double wall = c["wall_s"].get<double>(), cpu = c["cpu_s"].get<double>();
+    const auto n = c["wakeups"].get<std::uint64_t>();
+    const double p50 = c["per_wakeup_cpu_us"]["p50"].get<double>();
+    std::printf("dds %s thread: cpu %.3f s of %.1f s wall (%.2f %%), %llu wake-ups, per wake-up p50 %.0f us p99 %.0f us\n",
+                th, cpu, wall, c["cpu_percent"].get<double>(), static_cast<unsigned long long>(n), p50,
+                c["per_wakeup_cpu_us"]["p99"].get<double>());
+    EXPECT_GT(wall, 10.0) << th;
+    EXPECT_GT(cpu, 0.0) << th;
+    EXPECT_LT(cpu, wall) << th;
+    EXPECT_EQ(c["per_wakeup_cpu_us"]["n"].get<std::uint64_t>(), n) << th;
+    EXPECT_GE(cpu * 1e6, 0.5 * p50 * static_cast<double>(n)) << th;
+    const double hz = static_cast<double>(n) / wall;
+    if (std::string(th) == "io") {
+      EXPECT_GT(hz, 200.0) << "io wake-ups/s";
+      EXPECT_LT(hz, 1300.0) << "io wake-ups/s";
+    } else {
+      EXPECT_GT(hz, 150.0) << "command wake-ups/s";
+      EXPECT_LT(hz, 510.0) << "command wake-ups/s";
+    }
+  }
+  std::printf("other threads' CPU s (Cyclone's by name): %s\n", rt["dds"]["cpu"]["other_threads_cpu_s"].dump().c_str());
+  EXPECT_TRUE(rt["dds"]["cpu"]["other_threads_cpu_s"].contains("recv")) << rt["dds"]["cpu"].dump();
 
   // Rates: status 10 Hz, actuators 50 Hz (dds.rates_hz) over 5 s, within 20 % (a loaded VM
   // may delay the DDS thread; a missing or doubled schedule is far outside).

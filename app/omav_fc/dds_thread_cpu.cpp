@@ -1,0 +1,81 @@
+#include "app/omav_fc/dds_thread_cpu.hpp"
+
+#include <time.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+namespace omav::fc {
+
+namespace {
+std::int64_t clock_ns(clockid_t id) noexcept {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+}  // namespace
+
+void ThreadCpuMeter::start() noexcept {
+  cpu0_ns_ = clock_ns(CLOCK_THREAD_CPUTIME_ID);
+  wall0_ns_ = clock_ns(CLOCK_MONOTONIC);
+}
+
+void ThreadCpuMeter::begin() noexcept { begin_ns_ = clock_ns(CLOCK_THREAD_CPUTIME_ID); }
+
+void ThreadCpuMeter::end() noexcept {
+  per_wakeup_.record(clock_ns(CLOCK_THREAD_CPUTIME_ID) - begin_ns_);
+  wakeups_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void ThreadCpuMeter::finish() noexcept {
+  cpu_ns_.store(clock_ns(CLOCK_THREAD_CPUTIME_ID) - cpu0_ns_, std::memory_order_relaxed);
+  wall_ns_.store(clock_ns(CLOCK_MONOTONIC) - wall0_ns_, std::memory_order_relaxed);
+}
+
+nlohmann::json ThreadCpuMeter::summary() const {
+  runtime::HistogramSnapshot h;
+  per_wakeup_.snapshot(h);
+  const double cpu_s = static_cast<double>(cpu_ns_.load()) * 1e-9;
+  const double wall_s = static_cast<double>(wall_ns_.load()) * 1e-9;
+  return {{"cpu_s", cpu_s},
+          {"wall_s", wall_s},
+          {"cpu_percent", wall_s > 0.0 ? 100.0 * cpu_s / wall_s : 0.0},
+          {"wakeups", wakeups_.load()},
+          {"per_wakeup_cpu_us",
+           {{"n", h.n}, {"p50", h.quantile_us(0.5)}, {"p99", h.quantile_us(0.99)}, {"p999", h.quantile_us(0.999)},
+            {"max", h.max_us()}}}};
+}
+
+nlohmann::json cyclone_threads_cpu() {
+  namespace fs = std::filesystem;
+  const double tick_s = 1.0 / static_cast<double>(sysconf(_SC_CLK_TCK));
+  std::map<std::string, double> by_name;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream in(e.path() / "stat");
+    std::string line;
+    if (!std::getline(in, line)) continue;
+    // pid (comm) state ... field 14 utime, 15 stime; comm may hold spaces: split at the last ')'.
+    const auto open = line.find('('), close = line.rfind(')');
+    if (open == std::string::npos || close == std::string::npos || close < open) continue;
+    const std::string comm = line.substr(open + 1, close - open - 1);
+    if (comm == "omav_fc") continue;  // the main thread and omav_fc's own unnamed threads
+    std::istringstream rest(line.substr(close + 2));
+    std::string field;
+    double utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && (rest >> field); ++i) {
+      if (i == 14) utime = std::stod(field);
+      if (i == 15) stime = std::stod(field);
+    }
+    by_name[comm] += (utime + stime) * tick_s;
+  }
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, s] : by_name) j[name] = s;
+  return j;
+}
+
+}  // namespace omav::fc
