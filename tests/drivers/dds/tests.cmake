@@ -7,4 +7,9 @@ if(TARGET omav_dds)
   add_dependencies(drivers_dds_dds_wire_test omav_dds_peer)
   target_compile_definitions(drivers_dds_dds_wire_test PRIVATE
                              OMAV_DDS_PEER="$<TARGET_FILE:omav_dds_peer>")
+  # The ROS 2 side of tools/omav jitter --dds: subscribes to every topic omav_fc publishes.
+  add_executable(omav_dds_listen ${CMAKE_CURRENT_LIST_DIR}/dds_listen.cpp)
+  target_link_libraries(omav_dds_listen PRIVATE omav_dds)
+  target_include_directories(omav_dds_listen PRIVATE ${PROJECT_SOURCE_DIR})
+  omav_strict_warnings(omav_dds_listen)
 endif()
