@@ -29,277 +29,42 @@
 // lock-free rings); `track FILE` is loaded and validated here, in the operator thread, into a
 // free pre-allocated trajectory slot (app/omav_fc/trajectory_slot_table.hpp); `status` reads a
 // snapshot the telemetry (main) thread publishes under a mutex (both threads non-real-time).
+// Parts: fc_flight.hpp (options, the Flight), operator_handlers (command mode), dds_hooks (ROS 2
+// wiring), health_csv.hpp, shutdown_report (the last stage), monitor_self_test.
 #include <CLI/CLI.hpp>
 
-#include <sched.h>
-
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <mutex>
-#include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "app/config/flight_config.hpp"
 #include "app/config/nmpc_config.hpp"
-#include "app/config/operator_config.hpp"
 #include "app/config/pd_config.hpp"
-#include "app/config/runtime_config.hpp"
-#include "app/config/scenario_config.hpp"
 #include "app/config/sim_config.hpp"
-#include "app/config/vehicle_config.hpp"
-#include "app/compose/controller_factory.hpp"
-#include "app/faults/failing_controller.hpp"
-#include "app/faults/fault_plan.hpp"
-#include "app/faults/faulty_output.hpp"
-#include "app/faults/sample_faults.hpp"
-#include "app/omav_fc/can_bridge.hpp"
-#include "app/omav_fc/dds_compose.hpp"
-#include "app/omav_fc/flight_runtime.hpp"
-#include "app/omav_fc/operator_link.hpp"
+#include "app/omav_fc/dds_hooks.hpp"
+#include "app/omav_fc/fc_flight.hpp"
+#include "app/omav_fc/health_csv.hpp"
+#include "app/omav_fc/monitor_self_test.hpp"
+#include "app/omav_fc/operator_handlers.hpp"
 #include "app/omav_fc/report.hpp"
-#include "app/omav_fc/trajectory_slot_table.hpp"
-#include "app/ops/operator_server.hpp"
-#include "app/ops/status_text.hpp"
+#include "app/omav_fc/shutdown_report.hpp"
 #include "app/runtime/heap_hook.hpp"
 #include "app/runtime/signals.hpp"
-#include "app/telemetry/log_writer.hpp"
-#include "app/telemetry/tracking_metrics.hpp"
 #include "app/trajectory/trajectory_file.hpp"
 #include "app/trajectory/trajectory_scenario.hpp"
-#include "core/control/pd_controller.hpp"
 #include "core/nmpc/reference_bounds.hpp"
 #include "core/reference/state_on_reference.hpp"
 
 using namespace omav;
+using namespace omav::fc;
 
 namespace {
-
-struct Options {
-  std::string hal{"sim"};
-  std::string config_path{std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml"};
-  std::string scenario{"figure8"};
-  std::string trajectory;  // --trajectory FILE (instead of the scenario)
-  std::string controller;
-  std::string out_dir{"out/fc"};
-  std::string disturbance{"default"};
-  std::optional<double> duration_s;
-  std::string iface;  // --hal can: CAN interface (default: config can.iface)
-  int state_port{47800};
-  faults::FaultPlan faults;
-  bool no_rt{false};
-  bool arm_auto{false};    // --arm auto: arm at once, fly the scenario (else: command mode)
-  bool state_dds{false};   // --state dds: odometry over DDS is the state input
-};
-
-// The operator's `status`: published by the telemetry (main) thread, read by the operator
-// server's thread; both non-real-time, so a mutex.
-struct StatusBoard {
-  std::mutex mu;
-  ops::StatusSnapshot snap;
-  std::int32_t track_slot{-1};  // the slot flown in mode track (the operator thread names it)
-};
-
-// One flight-mode change as the telemetry thread saw it (runtime.json).
-struct ModeChange {
-  double t_s;
-  flight::Mode from, to;
-  flight::ModeCause cause;
-};
-
-// Everything the flight needs, built by configure() at start-up (nothing is allocated after).
-struct Flight {
-  config::VehicleConfig vehicle;
-  runtime::RuntimeParams rtp;
-  config::Scenario scenario;
-  std::string controller_name;
-  double duration_s{0.0};
-  flight::ControllerStack stack;
-  std::unique_ptr<faults::FailingController> controller;
-  std::unique_ptr<PdController> pd;
-  std::unique_ptr<Allocator> allocator;
-  std::unique_ptr<sim::Plant> plant;      // --hal sim only
-  std::unique_ptr<fc::SimWorld> world;    // --hal sim only
-  fc::CanBridge can;                      // --hal can only (outlives the runtime's threads)
-  std::unique_ptr<faults::FaultyOutput> output;
-  std::unique_ptr<faults::SampleFaults> sample_faults;
-  std::unique_ptr<telemetry::LogRing> log;        // allocation thread → writer
-  std::unique_ptr<telemetry::LogWriter> writer;   // non-RT: streams log.csv, gathers the metrics
-  // Command mode only (declared before rt: the real-time threads use them until rt is gone).
-  config::OperatorConfig ops_cfg;
-  std::unique_ptr<fc::OperatorLink> link;           // operator thread ↔ allocation thread
-  std::unique_ptr<fc::TrajectorySlotTable> slots;   // `track FILE` trajectories
-  std::int32_t last_track_slot{-1};                 // operator thread: the slot last commanded
-  StatusBoard board;
-  std::mutex submit_mu;  // the link has one producer: the socket's thread and the DDS thread take turns
-  std::unique_ptr<fc::FlightRuntime> rt;
-  runtime::ProcessRtReport process;
-  // Last: destroyed first (their threads call handlers that use link, slots, board, world and rt).
-  fc::DdsParts dds;
-  std::unique_ptr<ops::OperatorServer> server;
-  bool sim() const { return world != nullptr; }
-  bool command_mode() const { return link != nullptr; }
-};
-
-// health.csv, streamed by the telemetry (main) thread: one row per status period, flushed
-// as written; the first failure is reported and the rest of the rows skipped (counted).
-struct HealthCsv {
-  std::FILE* f{nullptr};
-  std::string path, error;
-  std::uint64_t rows{0}, rows_not_written{0};
-  void open(const std::string& p) {
-    path = p;
-    f = std::fopen(p.c_str(), "w");
-    if (f == nullptr) error = std::strerror(errno);
-    else write(fc::health_csv_header());
-    rows = 0;
-  }
-  void write(const std::string& row) {
-    if (f == nullptr || !error.empty()) {
-      ++rows_not_written;
-      return;
-    }
-    if (std::fprintf(f, "%s\n", row.c_str()) < 0 || std::fflush(f) != 0) {
-      error = std::strerror(errno);
-      ++rows_not_written;
-      return;
-    }
-    ++rows;
-  }
-  bool close() {  // true if every row was written
-    if (f != nullptr && std::fclose(f) != 0 && error.empty()) error = std::strerror(errno);
-    f = nullptr;
-    return error.empty();
-  }
-};
-
-struct RunResult {
-  bool armed{false};       // --arm auto: armed and tracking; command mode: armed at least once
-  double t_arm{0.0};       // --arm auto: when armed; command mode: when commands were taken
-  std::vector<ModeChange> modes;  // flight-mode changes seen (at most kMaxModeChanges)
-  std::uint64_t modes_not_kept{0};
-};
-constexpr std::size_t kMaxModeChanges = 1024;
-
-// --self-test-monitors: proves the heap and lock hooks see a monitored thread's allocations
-// and lock acquisitions (so a zero in a flight run means something).
-int self_test_monitors() {
-  runtime::RtThreadSlot slot;
-  slot.name = "probe";
-  runtime::rt_monitor::arm();
-  std::thread t([&] {
-    runtime::rt_monitor::attach_this_thread(&slot);
-    auto* v = new std::vector<int>(10);
-    delete v;
-    runtime::heap_hook::probe_c_allocation();  // malloc + free: counted as c_allocations
-    static std::mutex mu;
-    { std::lock_guard<std::mutex> g(mu); }
-    runtime::rt_monitor::attach_this_thread(nullptr);
-  });
-  t.join();
-  runtime::rt_monitor::disarm();
-  nlohmann::json j{{"hooks_installed", runtime::rt_monitor::hooks_installed()},
-                   {"allocations", slot.allocations.load()},
-                   {"c_allocations", slot.c_allocations.load()},
-                   {"locks", slot.lock_calls.load()}};
-  std::cout << j.dump() << "\n";
-  return 0;
-}
-
-// ---- operator handlers (the operator server's thread: SCHED_OTHER, may allocate) -----------
-// A command: `track FILE` is loaded and validated here into a free slot; then the command goes
-// through the link to the allocation thread, whose reply comes back (or `unavailable`).
-flight::CommandReply command_handler(Flight& f, const flight::OperatorCommand& c) {
-  std::lock_guard<std::mutex> serial(f.submit_mu);
-  flight::OperatorCommand cmd = c;
-  if (cmd.verb == flight::OperatorVerb::kTrack) {
-    const fc::TrajectorySlotTable::Loaded ld = f.slots->load(cmd.track_file, f.rt->slots_in_use(), f.last_track_slot);
-    if (ld.slot < 0) {
-      std::fprintf(stderr, "[omav_fc] track %s refused: %s\n", cmd.track_file, ld.error.c_str());
-      flight::CommandReply r;
-      r.refusal = flight::CommandRefusal::kBadArgument;
-      std::snprintf(r.detail, sizeof r.detail, "%s", ld.error.c_str());  // the file's own text (cut to fit)
-      return r;
-    }
-    cmd.track_slot = ld.slot;
-    f.last_track_slot = ld.slot;
-  }
-  return f.link->submit(cmd);
-}
-
-// A trajectory from command/trajectory (the DDS command thread): into a free slot, then track.
-flight::CommandReply track_samples_handler(Flight& f, const std::string& name, const TrajectorySample* samples,
-                                           std::size_t n, SampleColumns columns, std::int64_t t0_ns) {
-  if (!f.command_mode()) throw fc::OperatorUnavailable("no operator commands with --arm auto");
-  std::lock_guard<std::mutex> serial(f.submit_mu);
-  const fc::TrajectorySlotTable::Loaded ld =
-      f.slots->load_samples(name, samples, n, columns, f.rt->slots_in_use(), f.last_track_slot);
-  flight::CommandReply r;
-  if (ld.slot < 0) {
-    r.refusal = flight::CommandRefusal::kBadArgument;
-    std::snprintf(r.detail, sizeof r.detail, "%s", ld.error.c_str());
-    return r;
-  }
-  flight::OperatorCommand cmd;
-  cmd.verb = flight::OperatorVerb::kTrack;
-  cmd.id = 0x7fffff00u + static_cast<std::uint32_t>(ld.slot);
-  std::snprintf(cmd.track_file, sizeof cmd.track_file, "%s", name.c_str());
-  cmd.track_slot = ld.slot;
-  cmd.track_t0_ns = t0_ns;
-  f.last_track_slot = ld.slot;
-  return f.link->submit(cmd);
-}
-
-ops::StatusSnapshot status_snapshot(Flight& f) {
-  ops::StatusSnapshot s;
-  std::int32_t slot = -1;
-  {
-    std::lock_guard<std::mutex> g(f.board.mu);
-    s = f.board.snap;
-    slot = f.board.track_slot;
-  }
-  if (slot >= 0 && f.slots) std::snprintf(s.track_file, sizeof s.track_file, "%s", f.slots->file(slot).c_str());
-  return s;
-}
-
-std::string status_handler(Flight& f) { return ops::status_text(status_snapshot(f)); }
-
-template <std::size_t N>
-void copy_name(char (&dst)[N], const char* src) {
-  std::snprintf(dst, N, "%s", src);
-}
-
-// The telemetry thread's snapshot of the flight for `status`.
-void publish_status(Flight& f, const flight::FlightStatus& st, double t_s) {
-  const flight::AllocationStatus& a = st.alloc;
-  const fc::OpsView& v = f.rt->ops_view();
-  ops::StatusSnapshot s;
-  s.t_s = t_s;
-  copy_name(s.mode, flight::to_string(a.flight_mode));
-  s.armed = a.mode != flight::FlightMode::kDisarmed;
-  s.state_valid = v.has_state && (a.prearm_failures & flight::kPrearmNoState) == 0;
-  if (v.has_state) {
-    s.state_age_s = hal::ns_to_s(hal::saturating_sub(v.now_ns, v.stamp_ns));
-    s.p_W_m = v.p_W_m;
-    s.q_WB = v.q_WB;
-  }
-  s.p_ref_W_m = v.p_ref_W_m;
-  copy_name(s.controller, flight::to_string(a.source));
-  copy_name(s.failsafe, a.mode == flight::FlightMode::kFailsafe ? flight::to_string(a.reason) : "none");
-  s.prearm_failures = a.prearm_failures;
-  s.commands_accepted = a.commands_accepted;
-  s.commands_refused = a.commands_refused;
-  std::lock_guard<std::mutex> g(f.board.mu);
-  f.board.snap = s;
-  f.board.track_slot = a.flight_mode == flight::Mode::kTrack ? v.ref_slot : -1;
-}
 
 // ---- configure: parse, allocate, validate ---------------------------------------------------
 // Returns 0, or the exit code of a refusal (its message printed).
@@ -379,28 +144,8 @@ int configure(const Options& o, Flight& f) {
     setup.state_input = &f.can.state_input();
     hal_out = &f.can.actuator_output();
   }
-  {  // ROS 2 over DDS (dds_compose.hpp): the node, and with --state dds the state input.
-    fc::DdsHooksFor h;
-    h.command = [&f](const flight::OperatorCommand& c) {
-      if (!f.command_mode()) throw fc::OperatorUnavailable("no operator commands with --arm auto");
-      return command_handler(f, c);
-    };
-    h.track = [&f](const std::string& name, const TrajectorySample* p, std::size_t n, SampleColumns c,
-                   std::int64_t t0) { return track_samples_handler(f, name, p, n, c, t0); };
-    h.status = [&f] { return status_snapshot(f); };
-    h.output_view = [&f](fc::OutputView& v) { return f.rt->read_output_view(v); };
-    h.horizon = [&f](fc::HorizonView& v) { return f.rt->read_horizon(v); };
-    std::string err;
-    if (!fc::compose_dds(root, o.state_dds, f.world ? &f.world->state_input() : nullptr,
-                         f.world ? f.world->state_period_ns() : 0, o.faults, o.no_rt, std::move(h),
-                         f.dds, &err)) {
-      std::cerr << "omav_fc: " << err << "\n";
-      return 2;
-    }
-    if (o.state_dds) setup.state_input = f.dds.state_input();
-    // predicted_path: the NMPC's horizon (another controller has none to show).
-    if (f.dds.active()) setup.horizon_source = dynamic_cast<const nmpc::NmpcController*>(f.stack.controller.get());
-  }
+  // ROS 2 over DDS (dds_hooks.hpp): the node, and with --state dds the state input.
+  if (const int rc = fc::compose_flight_dds(o, root, f, setup); rc != 0) return rc;
   f.output = std::make_unique<faults::FaultyOutput>(*hal_out, o.faults.actuator_error_at_s);
   setup.parts.controller = f.controller.get();
   setup.parts.observer = f.stack.observer.get();
@@ -533,145 +278,6 @@ RunResult run(Flight& f, HealthCsv& health) {
     }
   }
   return r;
-}
-
-// Writes one output file; false (reported) if it could not be written completely.
-template <typename Write>
-bool write_output(const std::string& path, Write&& write) {
-  try {
-    write(path);
-    return true;
-  } catch (const std::exception& e) {
-    std::cerr << "omav_fc: cannot write " << path << ": " << e.what() << "\n";
-    return false;
-  }
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("write failed");
-}
-
-// ---- report: disarm, join, write every output (each write checked) -------------------------
-int report(const Options& o, Flight& f, const RunResult& r, HealthCsv& health) {
-  fc::FlightRuntime& rt = *f.rt;
-  if (f.command_mode()) {
-    f.link->set_accepting(false);  // commands still arriving: `unavailable`
-    f.server->stop();              // joins the operator thread; removes the socket file
-  }
-  f.dds.stop_node();  // joins the DDS threads (a command in flight: `unavailable`)
-  rt.stop(0.1);
-  f.dds.stop_mocap();
-  f.writer->stop();  // after the producer: every pushed row is drained
-  const telemetry::LogWriterStats& ls = f.writer->stats();
-  const double t_end = rt.now_s();
-  const flight::FlightStatus& st = rt.status();
-  std::printf("%s\n", fc::status_line(rt, st, t_end).c_str());
-
-  nlohmann::json summary = fc::runtime_summary(rt, st, f.sim());
-  summary["scenario"] = f.scenario.name;
-  summary["controller"] = f.controller_name;
-  summary["armed"] = r.armed;
-  summary["flight_s"] = t_end - r.t_arm;
-  summary["shutdown_signal"] = runtime::shutdown_signal();
-  summary["memory_locked"] = f.process.memory_locked;
-  summary["hal"] = o.hal;
-  summary["arm"] = o.arm_auto ? "auto" : "operator";
-  {
-    nlohmann::json changes = nlohmann::json::array();
-    for (const ModeChange& m : r.modes)
-      changes.push_back({{"t_s", m.t_s}, {"from", flight::to_string(m.from)}, {"to", flight::to_string(m.to)},
-                         {"cause", flight::to_string(m.cause)}});
-    summary["flight_modes"]["changes_seen"] = changes;  // as the telemetry thread saw them (100 Hz)
-    summary["flight_modes"]["changes_not_kept"] = r.modes_not_kept;
-  }
-  if (f.command_mode()) {
-    const fc::OperatorLinkCounters& c = f.link->counters();
-    runtime::HistogramSnapshot h;
-    f.link->kill_to_zero().snapshot(h);
-    const auto& sc = f.server->server().counters();
-    summary["operator"] = {
-        {"socket_path", f.ops_cfg.server.socket_path},
-        {"trajectory_slots", f.slots->size()},
-        {"requests", sc.requests.load()},
-        {"submitted", c.submitted.load()},
-        {"replied", c.replied.load()},
-        {"withdrawn", c.withdrawn.load()},
-        {"ring_full", c.ring_full.load()},
-        {"not_running", c.not_running.load()},
-        {"stale", c.stale.load()},
-        {"reply_lost", c.reply_lost.load()},
-        // kill: command queued → HAL write of all-zero rotor commands (allocation stage 2).
-        {"kill_to_zero_us", {{"n", h.n}, {"max", h.max_us()}, {"p50", h.quantile_us(0.5)},
-                             {"last", f.link->last_kill_to_zero_ns() >= 0
-                                          ? static_cast<double>(f.link->last_kill_to_zero_ns()) * 1e-3 : -1.0},
-                             // ... of which: queued until the release of the stage-2 tick that took it
-                             // (≤ one period), and that tick's own delay (wake-up + compute)
-                             {"last_queued", static_cast<double>(f.link->last_kill_queued_ns()) * 1e-3},
-                             {"last_stage", static_cast<double>(f.link->last_kill_stage_ns()) * 1e-3}}},
-        {"kills_not_zero", f.link->kills_not_zero()},
-        {"allocation_period_us", 1e6 / f.rtp.allocation_rate_hz},
-    };
-  }
-  if (!f.sim()) summary["can"] = f.can.summary(runtime::monotonic_ns());
-  if (f.dds.active()) summary["dds"] = fc::dds_summary(f.dds, o.state_dds);
-  summary["log"] = {{"ring_rows", f.log->capacity()},
-                    {"ring_high_water", f.log->high_water()},
-                    {"rows_pushed", f.log->pushed()},
-                    {"rows_written", ls.rows_written},
-                    {"rows_not_written", ls.rows_not_written},
-                    {"write_errors", ls.write_errors},
-                    {"metrics_errors", ls.metrics_errors},
-                    {"error", ls.error},
-                    {"writer_policy", f.writer->policy() == SCHED_OTHER ? "SCHED_OTHER" : "other"},
-                    {"health_rows_not_written", health.rows_not_written}};
-
-  bool ok = true;  // (the directory was created by activate())
-  ok &= write_output(o.out_dir + "/runtime.json", [&](const std::string& p) { write_text(p, summary.dump(2) + "\n"); });
-  if (!health.close()) {
-    std::cerr << "omav_fc: cannot write " << health.path << ": " << health.error << " ("
-              << health.rows_not_written << " rows not written)\n";
-    ok = false;
-  }
-  if (ls.write_errors > 0 || ls.rows_not_written > 0) {
-    std::cerr << "omav_fc: cannot write " << o.out_dir << "/log.csv: " << ls.error << " (" << ls.rows_not_written
-              << " rows not written, " << ls.write_errors << " I/O errors)\n";
-    ok = false;
-  }
-  if (f.log->dropped() > 0) std::cerr << "omav_fc: log.csv misses " << f.log->dropped() << " rows (ring full)\n";
-  telemetry::RunMetrics met;
-  met.scenario = f.scenario.name;
-  met.controller = f.controller_name;
-  met.disturbance = o.disturbance;
-  bool metrics_ok = true;
-  try {  // after disarm, not real-time: reads the error series back (tracking_accumulator.hpp)
-    f.writer->metrics().finish(met);
-  } catch (const std::exception& e) {
-    std::cerr << "omav_fc: cannot compute " << o.out_dir << "/metrics.json: " << e.what() << "\n";
-    metrics_ok = false;
-    ok = false;
-  }
-  met.tilt_rate_limit_rad_s = f.vehicle.geometry.tilt_rate_limit_rad_s;
-  runtime::LoopHealthSnapshot ns;
-  runtime::snapshot(rt.nmpc.health, ns);
-  met.compute_ms.p50 = ns.compute.quantile_us(0.5) * 1e-3;
-  met.compute_ms.p99 = ns.compute.quantile_us(0.99) * 1e-3;
-  met.compute_ms.max = ns.compute.max_us() * 1e-3;
-  met.deadline_misses = rt.nmpc.health.overruns.load() + rt.alloc.health.overruns.load();
-  met.state_samples_rejected = st.alloc.samples_withheld;
-  met.nmpc_not_converged = st.control.counters.not_converged;
-  met.nmpc_deadline_exits = st.control.counters.deadline_exits;
-  if (metrics_ok)
-    ok &= write_output(o.out_dir + "/metrics.json", [&](const std::string& p) { telemetry::write_metrics_json(met, p); });
-  std::printf("%s", telemetry::format_table(met).c_str());
-  if (!ok) {
-    std::fprintf(stderr, "omav_fc: some outputs in %s were not written (see above)\n", o.out_dir.c_str());
-    return 2;
-  }
-  std::printf("[omav_fc] wrote %s/{log.csv,metrics.json,health.csv,runtime.json}\n", o.out_dir.c_str());
-  return r.armed ? 0 : 1;
 }
 
 }  // namespace
