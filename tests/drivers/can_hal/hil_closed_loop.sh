@@ -38,6 +38,8 @@
 # command prefix for omav_fc / the emulator inside the guest (e.g. "strace -c -f -o FILE");
 # FLOOD_HZ (500), TARGET_HZ (100), ROUNDS (10), FAULT_RMSE_TOL (0.5), OMAV_CAN (the omav_can
 # binary, default next to omav_fc's build folder; malformed builds its frames with it).
+# dds only: DDS_PRIO (84: SCHED_FIFO of Cyclone's threads DDS_THREADS, default "recv dq.builtins"),
+# DDS_POLL_HZ (200), DDS_OUT_HZ (10), DDS_LEAD_US (1000: the emulator's --lead-us in the DDS flight).
 set -u
 MODE=$1; FC=$2; EMU=$3; SIM=$4; CFG0=$5; SECS=${6:-15}
 OUT=${7:-$(mktemp -d /tmp/hil_closed_loop.XXXXXX)}
@@ -59,7 +61,8 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
   # One flight: the emulator (state out as $1: udp|dds) against omav_fc (--state hal|dds);
   # outputs fc$2, fc$2.txt, emulator$2.txt. Sets FRC.
   fly_pair() {
-    if [ "$1" = dds ]; then EMU_STATE="--state-out dds"; FC_STATE="--state dds"; else EMU_STATE=""; FC_STATE=""; fi
+    if [ "$1" = dds ]; then EMU_STATE="--state-out dds --lead-us ${DDS_LEAD_US:-1000}"; FC_STATE="--state dds"
+    else EMU_STATE=""; FC_STATE=""; fi
     # The emulator receives at a priority above omav_fc's sending allocation thread (80).
     chrt -f "${EMU_PRIO:-85}" ${EMU_WRAP:-} "$EMU" --config "$CFG" --iface vcan0 --state-port "$PORT" --scenario "$SCENARIO" \
       --wait-for-arm --duration "$(echo "$SECS" | awk '{print $1+10}')" --telemetry-hz "$TELEM_HZ" $EXTRA $EMU_STATE \
@@ -74,13 +77,15 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
     kill "$EPID" 2>/dev/null; wait "$EPID" 2>/dev/null
   }
   if [ "$MODE" = dds ]; then
-    # Cyclone's receive and delivery threads at SCHED_FIFO DDS_PRIO (default 70 = dds.fifo_priority):
-    # in the one-CPU guest the SCHED_FIFO flight threads otherwise leave them too little time
-    # and the odometry arrives stale (measured: 16 of 1118 samples received, 11 of them > 100 ms old).
+    # Cyclone's receive and discovery-delivery threads at SCHED_FIFO DDS_PRIO (default 84: above
+    # omav_fc's RT threads, below the emulator's 85, as the guest kernel's network path is): in
+    # the one-CPU guest the SCHED_FIFO flight threads otherwise leave them too little time.
+    # Measured: SCHED_OTHER 16 of 1118 samples received (11 older than 100 ms); FIFO 70: 14-25 %
+    # received; FIFO 84: >= 90 % accepted, the whole flight flown (docs/ros2-wire.md).
     T=""
     # One receive thread ("recv"; Cyclone 0.10 cannot configure its recvUC/recvMC threads).
     for n in ${DDS_THREADS:-recv dq.builtins}; do
-      T="$T<Thread name=\"$n\"><Scheduling><Class>realtime</Class><Priority>${DDS_PRIO:-70}</Priority></Scheduling></Thread>"
+      T="$T<Thread name=\"$n\"><Scheduling><Class>realtime</Class><Priority>${DDS_PRIO:-84}</Priority></Scheduling></Thread>"
     done
     export CYCLONEDDS_URI="file://$ROOT/config/cyclonedds-loopback.xml,<Threads>$T</Threads><Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>"
     ip -o link show lo > "$OUT/guest_lo.txt" 2>&1
