@@ -549,7 +549,7 @@ TEST(OmavFcDds, FliesTheFigureEightReceivedAsMultiDofTrajectoryWithOdometryOverD
   EXPECT_EQ(rt["flight_modes"]["final_cause"], "touchdown");
   // The DDS threads' CPU (runtime.json dds.cpu; docs/ros2-wire.md): the io thread wakes on each
   // odometry sample (200 Hz) or after one poll period (dds.poll_rate_hz 1000), the command
-  // thread every 2 ms; each thread's CPU is below its wall time, and at least the per-wake-up
+  // thread every 2 ms; each thread's CPU is below a quarter of its wall time, and at least the per-wake-up
   // CPU it recorded (≥ half the wake-ups took ≥ p50, so total ≥ 0.5 · p50 · n).
   for (const char* th : {"io", "command"}) {
     const json& c = rt["dds"]["cpu"][th];
@@ -561,7 +561,7 @@ TEST(OmavFcDds, FliesTheFigureEightReceivedAsMultiDofTrajectoryWithOdometryOverD
                 c["per_wakeup_cpu_us"]["p99"].get<double>());
     EXPECT_GT(wall, 10.0) << th;
     EXPECT_GT(cpu, 0.0) << th;
-    EXPECT_LT(cpu, wall) << th;
+    EXPECT_LT(cpu, 0.25 * wall) << th << ": a DDS thread's budget is a quarter of one core (measured ~5 % io, ~1.3 % command)";
     EXPECT_EQ(c["per_wakeup_cpu_us"]["n"].get<std::uint64_t>(), n) << th;
     EXPECT_GE(cpu * 1e6, 0.5 * p50 * static_cast<double>(n)) << th;
     const double hz = static_cast<double>(n) / wall;
