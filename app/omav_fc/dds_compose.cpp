@@ -1,9 +1,12 @@
 #include "app/omav_fc/dds_compose.hpp"
 
+#include <cstdlib>
+
 #include "app/config/dds_config.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
 #ifdef OMAV_HAVE_DDS
 #include "app/omav_fc/dds_mocap.hpp"
+#include "drivers/dds/participant.hpp"
 #endif
 
 namespace omav::fc {
@@ -26,7 +29,7 @@ DdsParts::~DdsParts() {
 #ifdef OMAV_HAVE_DDS
 hal::StateInput* DdsParts::state_input() noexcept { return impl ? impl->node->state_input() : nullptr; }
 void DdsParts::stop_node() {
-  if (impl) impl->node->stop();
+  if (impl && impl->node) impl->node->stop();
 }
 void DdsParts::stop_mocap() {
   if (impl && impl->mocap) impl->mocap->stop();
@@ -34,14 +37,26 @@ void DdsParts::stop_mocap() {
 
 bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput* world_samples,
                  std::int64_t world_period_ns, const faults::FaultPlan& faults, bool no_rt, DdsHooksFor hooks,
-                 DdsParts& out, std::string*) {
+                 DdsParts& out, std::string* err) {
   config::DdsConfig cfg = config::parse_dds(root);
   if (no_rt) cfg.fifo_priority = 0;
   if (!cfg.enabled && !state_dds) return true;
-  out.impl = std::make_unique<DdsParts::Impl>();
-  out.impl->node = std::make_unique<DdsNode>(cfg, state_dds, std::move(hooks));
-  if (state_dds && world_samples != nullptr)
-    out.impl->mocap = std::make_unique<DdsMocap>(cfg, *world_samples, world_period_ns, faults.odometry_vanish_at_s);
+  // Built aside and handed over whole: a participant Cyclone refuses (e.g. a CYCLONEDDS_URI
+  // it cannot parse) is an error message and exit 2, never a half-built node.
+  auto impl = std::make_unique<DdsParts::Impl>();
+  try {
+    impl->node = std::make_unique<DdsNode>(cfg, state_dds, std::move(hooks));
+    if (state_dds && world_samples != nullptr)
+      impl->mocap = std::make_unique<DdsMocap>(cfg, *world_samples, world_period_ns, faults.odometry_vanish_at_s);
+  } catch (const dds::DdsError& e) {
+    if (err != nullptr) {
+      const char* uri = std::getenv("CYCLONEDDS_URI");
+      *err = std::string("dds: cannot start the DDS node: ") + e.what() +
+             " (CYCLONEDDS_URI=" + (uri != nullptr ? uri : "unset") + "; Cyclone's own message above names the bad element)";
+    }
+    return false;
+  }
+  out.impl = std::move(impl);
   return true;
 }
 

@@ -650,4 +650,29 @@ TEST(OmavFcDds, TheVanishFaultWithoutDdsOdometryIsRefusedAtStartUp) {
   EXPECT_EQ(run({kSim, "--config", kConfig, "--fault", "odometry-vanish@3"}, dir, &out), 1);  // omav_sim: error exit 1
   EXPECT_NE(out.find("omav_sim has no DDS odometry"), std::string::npos) << out;
 }
+
+TEST(OmavFcDds, ACycloneConfigThatCannotStartIsAClearErrorNotACrash) {
+  // An unknown thread name in CYCLONEDDS_URI: Cyclone refuses the participant. omav_fc must
+  // say so and exit 2 before arming (it crashed with SIGSEGV in ~DdsParts on a half-built node).
+  const fs::path dir = fresh_dir("bad_cyclone_uri");
+  const fs::path xml = dir / "bad.xml";
+  std::ofstream(xml) << "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+                        "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
+                        "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+                        "<AllowMulticast>false</AllowMulticast></General>"
+                        "<Threads><Thread name=\"noSuchThread\"><Scheduling><Class>realtime</Class>"
+                        "<Priority>84</Priority></Scheduling></Thread></Threads></Domain></CycloneDDS>\n";
+  const char* old = std::getenv("CYCLONEDDS_URI");
+  const std::string saved = old != nullptr ? old : "";
+  setenv("CYCLONEDDS_URI", ("file://" + xml.string()).c_str(), 1);
+  std::string out;
+  const int rc = run({kFc, "--hal", "sim", "--state", "dds", "--arm", "auto", "--no-rt", "--duration", "2", "--out",
+                      (dir / "out").string()},
+                     dir, &out);
+  if (old != nullptr) setenv("CYCLONEDDS_URI", saved.c_str(), 1);
+  else unsetenv("CYCLONEDDS_URI");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("dds: cannot start the DDS node"), std::string::npos) << out;
+  EXPECT_NE(out.find(xml.string()), std::string::npos) << "the message names the config in use: " << out;
+}
 }  // namespace
