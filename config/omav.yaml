@@ -341,6 +341,9 @@ dds:
   poll_rate_hz: 1000                     # DDS thread loop: odometry waits at most 1/rate for it
   fifo_priority: 70                      # SCHED_FIFO of the odometry path (DDS io thread, sim mocap),
                                          # 0..78 (below the RT threads); 0: SCHED_OTHER; --no-rt: 0
+  odometry_handover: listener            # listener: Cyclone's delivering thread hands the sample
+                                         # over (one hop less, independent of the io thread's
+                                         # writes); io_thread: the io thread's waitset. docs/ros2-wire.md
   rates_hz:                              # output topics
     status: 10                           # diagnostic_msgs/DiagnosticStatus
     predicted_path: 10                   # nav_msgs/Path

@@ -132,10 +132,14 @@ struct DdsNode::Impl {
     if (odom) {
       odometry = std::make_unique<dds::DdsStateInput>(participant, state_params(c));
       state = std::make_unique<RuntimeStampedOdometry>(*odometry);
-      waitset = dds_create_waitset(participant.handle());
-      odometry_ready = dds_create_readcondition(odometry->reader().handle(), DDS_ANY_STATE);
-      if (waitset < 0 || odometry_ready < 0 || dds_waitset_attach(waitset, odometry_ready, 0) < 0)
-        throw dds::DdsError("odometry waitset", waitset < 0 ? waitset : odometry_ready);
+      if (c.odometry_handover == config::DdsConfig::OdometryHandover::kListener) {
+        odometry->enable_listener();  // Cyclone's delivering thread polls; the io thread never does
+      } else {
+        waitset = dds_create_waitset(participant.handle());
+        odometry_ready = dds_create_readcondition(odometry->reader().handle(), DDS_ANY_STATE);
+        if (waitset < 0 || odometry_ready < 0 || dds_waitset_attach(waitset, odometry_ready, 0) < 0)
+          throw dds::DdsError("odometry waitset", waitset < 0 ? waitset : odometry_ready);
+      }
     }
   }
   ~Impl() {
@@ -200,10 +204,10 @@ void DdsNode::io_loop() {
     io_cpu_.begin();
     const std::int64_t now = mono_ns();
     if (m.odometry) {
-      m.odometry->poll(now);
-      const dds::SenderClockMap& cm = m.odometry->clock_map();
-      if (cm.ready()) {
-        m.offset_ns.store(cm.offset_ns(), std::memory_order_relaxed);
+      if (!m.odometry->listener_enabled()) m.odometry->poll(now);
+      std::int64_t offset = 0;
+      if (m.odometry->offset_ns(offset)) {
+        m.offset_ns.store(offset, std::memory_order_relaxed);
         m.offset_ready.store(true, std::memory_order_release);
       }
     }
@@ -420,8 +424,10 @@ nlohmann::json DdsNode::summary() const {
                      {"quaternion", n(oc.quaternion)},     {"bad_stamp", n(oc.bad_stamp)},
                      {"implausible", n(oc.implausible)},   {"stamp_future", n(oc.stamp_future)},
                      {"stamp_too_old", n(oc.stamp_too_old)}, {"publishers_matched", m.odometry->reader().matched()},
-                     {"sender_offset_ns", m.odometry->clock_map().offset_ns()},
-                     {"sender_resyncs", m.odometry->clock_map().resyncs()}};
+                     {"sender_offset_ns", m.odometry->published_offset_ns()},
+                     {"sender_resyncs", m.odometry->published_resyncs()},
+                     {"handover", m.odometry->listener_enabled() ? "listener" : "io_thread"},
+                     {"poll_overlaps", m.odometry->poll_overlaps()}};
   }
   return j;
 }

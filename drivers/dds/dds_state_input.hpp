@@ -11,6 +11,10 @@
 //                    and publishes the newest accepted one (LatestSlot, latest wins).
 //   read_latest()    the control thread: noexcept, wait-free, no heap, no lock.
 // received = accepted + every rejection above. seq counts accepted samples (from 1).
+// Who calls poll(): the owner's DDS thread (woken by a waitset), or, after enable_listener(),
+// Cyclone itself in the thread that delivers the sample (its receive thread for a remote
+// writer, the writer's thread for one in this process): one hand-over less, so the sample
+// reaches the control thread at the receive thread's priority (docs/ros2-wire.md). Never both.
 // Construct at start-up (throws DdsError like Reader).
 #include <atomic>
 #include <cstdint>
@@ -45,11 +49,31 @@ struct DdsStateCounters {
 class DdsStateInput final : public hal::StateInput {
  public:
   DdsStateInput(const Participant& p, const DdsStateParams& params);
+  ~DdsStateInput() override;
+  DdsStateInput(const DdsStateInput&) = delete;
+  DdsStateInput& operator=(const DdsStateInput&) = delete;
   /// DDS thread: handle every waiting sample (see above); returns how many were accepted.
+  /// Not after enable_listener().
   int poll(std::int64_t now_ns);
+  /// From now on Cyclone calls poll(CLOCK_MONOTONIC now) on data_available (throws DdsError).
+  void enable_listener();
+  bool listener_enabled() const noexcept { return listener_ != nullptr; }
+  /// The newest poll()'s offset (0 before any) and resync count, from any thread.
+  std::int64_t published_offset_ns() const noexcept { return offset_ns_.load(std::memory_order_relaxed); }
+  std::uint64_t published_resyncs() const noexcept { return resyncs_.load(std::memory_order_relaxed); }
+  /// poll() calls that found another one running (expected 0: see polling_).
+  std::uint64_t poll_overlaps() const noexcept { return overlaps_.load(std::memory_order_relaxed); }
+  /// The sender-clock offset of the newest poll(), from any thread (false until the
+  /// estimate is ready).
+  bool offset_ns(std::int64_t& out) const noexcept {
+    if (!offset_ready_.load(std::memory_order_acquire)) return false;
+    out = offset_ns_.load(std::memory_order_relaxed);
+    return true;
+  }
   /// Control thread: the newest accepted sample (stamp on omav's time base).
   bool read_latest(hal::StateMeasurement& out) noexcept override { return slot_.read(out); }
   const DdsStateCounters& counters() const noexcept { return c_; }
+  /// Only from the thread that polls (or after the listener is gone): use offset_ns() elsewhere.
   const SenderClockMap& clock_map() const noexcept { return clock_; }
   const Reader& reader() const noexcept { return reader_; }
 
@@ -62,6 +86,14 @@ class DdsStateInput final : public hal::StateInput {
   std::uint32_t seq_{0};
   int accepted_now_{0};
   DdsStateCounters c_;
+  std::atomic<bool> offset_ready_{false};
+  std::atomic<std::int64_t> offset_ns_{0};
+  dds_listener_t* listener_{nullptr};
+  // Cyclone serialises a reader's listener calls; this only proves it (a second concurrent
+  // caller leaves the samples to the running take, counted).
+  std::atomic_flag polling_ = ATOMIC_FLAG_INIT;
+  std::atomic<std::uint64_t> overlaps_{0};
+  std::atomic<std::uint64_t> resyncs_{0};
 };
 
 }  // namespace omav::dds

@@ -21,6 +21,7 @@ dds:
   odometry_future_tolerance_s: 0.001
   poll_rate_hz: 2000
   fifo_priority: 60
+  odometry_handover: listener
   rates_hz:
     status: 5
     predicted_path: 10
@@ -48,6 +49,11 @@ TEST(DdsConfig, ParsesEveryField) {
   EXPECT_EQ(c.odometry_future_tolerance_ns, 1'000'000);
   EXPECT_DOUBLE_EQ(c.poll_rate_hz, 2000.0);
   EXPECT_EQ(c.fifo_priority, 60);
+  EXPECT_EQ(c.odometry_handover, DdsConfig::OdometryHandover::kListener);
+  EXPECT_EQ(parse_dds(YamlNode::load_string(replace(kGood, "odometry_handover: listener", "odometry_handover: io_thread"),
+                                            "test.yaml"))
+                .odometry_handover,
+            DdsConfig::OdometryHandover::kIoThread);
   EXPECT_DOUBLE_EQ(c.rates.status, 5.0);
   EXPECT_DOUBLE_EQ(c.rates.predicted_path, 10.0);
   EXPECT_DOUBLE_EQ(c.rates.reference, 20.0);
@@ -86,6 +92,8 @@ TEST(DdsConfig, StampLimitsAndRatesHaveTheirRanges) {
   expect_error(replace(kGood, "poll_rate_hz: 2000", "poll_rate_hz: 10"), "dds.poll_rate_hz", "[100, 5000]");
   expect_error(replace(kGood, "fifo_priority: 60", "fifo_priority: 79"), "dds.fifo_priority", "[0, 78]");
   expect_error(replace(kGood, "enabled: true", "enabled: maybe"), "dds.enabled", "true or false");
+  expect_error(replace(kGood, "odometry_handover: listener", "odometry_handover: callback"), "dds.odometry_handover",
+               "io_thread");
 }
 
 }  // namespace

@@ -39,7 +39,8 @@
 # FLOOD_HZ (500), TARGET_HZ (100), ROUNDS (10), FAULT_RMSE_TOL (0.5), OMAV_CAN (the omav_can
 # binary, default next to omav_fc's build folder; malformed builds its frames with it).
 # dds only: DDS_PRIO (84: SCHED_FIFO of Cyclone's threads DDS_THREADS, default "recv dq.builtins"),
-# DDS_POLL_HZ (200), DDS_OUT_HZ (10), DDS_LEAD_US (1000: the emulator's --lead-us in the DDS flight).
+# DDS_POLL_HZ (200), DDS_OUT_HZ (10), DDS_LEAD_US (1000: the emulator's --lead-us in the DDS flight),
+# DDS_HANDOVER (listener: dds.odometry_handover in the guest; io_thread for the io thread's waitset).
 set -u
 MODE=$1; FC=$2; EMU=$3; SIM=$4; CFG0=$5; SECS=${6:-15}
 OUT=${7:-$(mktemp -d /tmp/hil_closed_loop.XXXXXX)}
@@ -166,11 +167,13 @@ grep -q "^    stale_state_periods: $STALE_PERIODS" "$CFG" || { echo "FAIL: stale
 # waitset) and every output topic to DDS_OUT_HZ (10). Measured with the shipped 1000 / 50 Hz:
 # omav_fc's SCHED_OTHER main thread starved for ~9 s after start-up, arming refused.
 if [ "$MODE" = dds ]; then
-  awk -v poll="${DDS_POLL_HZ:-200}" -v out="${DDS_OUT_HZ:-10}" '
+  awk -v poll="${DDS_POLL_HZ:-200}" -v out="${DDS_OUT_HZ:-10}" -v handover="${DDS_HANDOVER:-listener}" '
        /^dds:/ {d=1; print; next} d && /^[^ #]/ {d=0; r=0}
        d && /^  poll_rate_hz:/ {sub(/:.*/, ": " poll)} d && /^  rates_hz:/ {r=1; print; next}
+       d && /^  odometry_handover:/ {sub(/:.*/, ": " handover)}
        d && r && /^    [a-z_]+:/ {sub(/:.*/, ": " out)} {print}' "$CFG" > "$CFG.tmp" && mv "$CFG.tmp" "$CFG"
   grep -q "^  poll_rate_hz: ${DDS_POLL_HZ:-200}$" "$CFG" || { echo "FAIL: dds.poll_rate_hz not set in $CFG"; exit 1; }
+  grep -q "^  odometry_handover: ${DDS_HANDOVER:-listener}$" "$CFG" || { echo "FAIL: dds.odometry_handover not set in $CFG"; exit 1; }
 fi
 # fly: sensor noise off (sim.noise) in both runs. omav_fc --hal can logs the received state
 # samples (it has no truth) while omav_sim logs the truth, so with the configured noise

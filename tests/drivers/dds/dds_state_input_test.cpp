@@ -8,6 +8,8 @@
 #include <memory>
 #include <thread>
 
+#include <time.h>
+
 #include "drivers/dds/dds_state_input.hpp"
 #include "tests/drivers/dds/dds_test_env.hpp"
 #include "tests/support/alloc_counter.hpp"
@@ -157,6 +159,69 @@ TEST(LatestSlot, TheConsumerAlwaysGetsAWholeNewestValue) {
   EXPECT_EQ(t.a, 2000000);
   EXPECT_EQ(torn, 0);
   EXPECT_EQ(backwards, 0);
+}
+
+TEST_F(DdsStateInputTest, WithTheListenerSamplesArriveWithoutAnyPollAndBadOnesAreStillCounted) {
+  // dds.odometry_handover: listener. Nobody calls poll(): Cyclone's delivering thread does, at
+  // CLOCK_MONOTONIC now. Stamps on this host's monotonic clock (fixed offset 0) so the real
+  // age checks apply.
+  DdsStateParams p;
+  p.clock.estimate = false;
+  p.clock.fixed_offset_ns = 0;
+  in_.reset();
+  in_ = std::make_unique<DdsStateInput>(*sub_, p);
+  for (int i = 0; i < 500 && in_->reader().matched() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  in_->enable_listener();
+  ASSERT_TRUE(in_->listener_enabled());
+  auto mono = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * kS + ts.tv_nsec;
+  };
+  auto publish = [&](const RigidBodyState& x, std::int64_t stamp_ns) {
+    nav_msgs_msg_dds__Odometry_ m;
+    odometry_from_state(x, stamp_ns, world_, body_, m);
+    EXPECT_TRUE(w_->write(&m));
+  };
+  // handle() counts a sample's verdict last: wait for the verdicts, not for `received`.
+  auto verdicts = [&] {
+    const DdsStateCounters& c = in_->counters();
+    return count(c.accepted) + count(c.non_finite) + count(c.quaternion) + count(c.stamp_future) +
+           count(c.stamp_too_old) + count(c.implausible) + count(c.bad_stamp) + count(c.wrong_frame);
+  };
+  auto wait_received = [&](std::uint64_t n) {
+    for (int i = 0; i < 400 && verdicts() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return verdicts() >= n;
+  };
+  hal::StateMeasurement out;
+  publish(state(1.0), mono());
+  ASSERT_TRUE(wait_received(1));
+  ASSERT_TRUE(in_->read_latest(out));
+  EXPECT_EQ(out.x.p_W_m, Vec3(1.0, 0.0, 1.0));
+  EXPECT_EQ(out.seq, 1u);
+  std::int64_t offset = -1;
+  EXPECT_TRUE(in_->offset_ns(offset));
+  EXPECT_EQ(offset, 0);
+
+  RigidBodyState nan_state = state(2.0);
+  nan_state.q_WB.coeffs()(0) = std::nan("");
+  publish(nan_state, mono());
+  publish(state(3.0), mono() + 1 * kS);  // a second ahead
+  publish(state(4.0), mono() - 1 * kS);  // a second old
+  ASSERT_TRUE(wait_received(4));
+  ASSERT_TRUE(in_->read_latest(out));
+  EXPECT_EQ(out.seq, 1u);  // none of them
+  EXPECT_EQ(out.x.p_W_m, Vec3(1.0, 0.0, 1.0));
+  const DdsStateCounters& c = in_->counters();
+  EXPECT_EQ(count(c.non_finite), 1u);
+  EXPECT_EQ(count(c.stamp_future), 1u);
+  EXPECT_EQ(count(c.stamp_too_old), 1u);
+  publish(state(5.0), mono());
+  ASSERT_TRUE(wait_received(5));
+  ASSERT_TRUE(in_->read_latest(out));
+  EXPECT_EQ(out.seq, 2u);
+  EXPECT_EQ(out.x.p_W_m, Vec3(5.0, 0.0, 1.0));
+  EXPECT_EQ(in_->poll_overlaps(), 0u);
 }
 
 }  // namespace
