@@ -5,8 +5,13 @@
 //   min  Σ_{k=0}^{N-1} ½[x_k;u_k]ᵀ[Q_k S_kᵀ; S_k R_k][x_k;u_k] + q_kᵀx_k + r_kᵀu_k
 //        + ½ x_Nᵀ Q_N x_N + q_Nᵀ x_N
 //   s.t. x_{k+1} = A_k x_k + B_k u_k + b_k,   x_0 = x̂_0 (fixed),
-//        u_lb_k ≤ u_k ≤ u_ub_k (k < N),  x_lb_k ≤ x_k ≤ x_ub_k (1 ≤ k ≤ N).
-// An infinite bound means "unbounded" for that component. All storage is fixed-size.
+//        u_lb_k ≤ u_k ≤ u_ub_k (k < N),  x_lb_k ≤ x_k ≤ x_ub_k (1 ≤ k ≤ N),
+//        d_lb_k ≤ Dx_k x_k + Du_k u_k ≤ d_ub_k  (NG general rows per stage, 0 ≤ k ≤ N;
+//                                                 Du_N unused; at k = 0 Dx_0 x̂_0 is a constant).
+// An infinite bound means "unbounded" for that component (a general row with both bounds
+// infinite costs nothing but its flops). NG = 0 (the default) is the box-only problem: the
+// general-constraint members are then zero-sized and every use of them compiles away.
+// All storage is fixed-size.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -20,15 +25,18 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 template <class T, int n>
 using StageArray = std::array<T, static_cast<std::size_t>(n)>;
 
-template <int NX, int NU, int N>
+template <int NX, int NU, int N, int NG = 0>
 struct OcpQp {
-  static_assert(NX > 0 && NU > 0 && N > 0, "OCP-QP sizes must be positive");
+  static_assert(NX > 0 && NU > 0 && N > 0 && NG >= 0, "OCP-QP sizes must be positive");
   using MatXX = Eigen::Matrix<double, NX, NX>;
   using MatXU = Eigen::Matrix<double, NX, NU>;
   using MatUX = Eigen::Matrix<double, NU, NX>;
   using MatUU = Eigen::Matrix<double, NU, NU>;
   using VecX = Eigen::Matrix<double, NX, 1>;
   using VecU = Eigen::Matrix<double, NU, 1>;
+  using MatGX = Eigen::Matrix<double, NG, NX>;
+  using MatGU = Eigen::Matrix<double, NG, NU>;
+  using VecG = Eigen::Matrix<double, NG, 1>;
 
   StageArray<MatXX, N> A;
   StageArray<MatXU, N> B;
@@ -40,6 +48,9 @@ struct OcpQp {
   StageArray<VecU, N> r;
   StageArray<VecX, N + 1> x_lb, x_ub;  // [0] unused
   StageArray<VecU, N> u_lb, u_ub;
+  StageArray<MatGX, N + 1> Dx;        // general rows (NG > 0 only)
+  StageArray<MatGU, N + 1> Du;        // [N] unused
+  StageArray<VecG, N + 1> d_lb, d_ub;
   VecX x0;
 
   /// Zero cost and dynamics, no bounds. Not real-time (touches ~all memory once).
@@ -52,23 +63,27 @@ struct OcpQp {
     for (int k = 0; k <= N; ++k) {
       const auto i = static_cast<std::size_t>(k);
       Q[i].setZero(); q[i].setZero(); x_lb[i].setConstant(-kInf); x_ub[i].setConstant(kInf);
+      Dx[i].setZero(); Du[i].setZero(); d_lb[i].setConstant(-kInf); d_ub[i].setConstant(kInf);
     }
     x0.setZero();
   }
 };
 
 /// Primal-dual iterate, kept between solves for warm starting. Bound slacks/multipliers are
-/// stored per stage on z_k = [u_k; x_k] (u part unused at k = N, x part unused at k = 0).
-template <int NX, int NU, int N>
+/// stored per stage on z_k = [u_k; x_k] (u part unused at k = N, x part unused at k = 0);
+/// those of the general rows per stage on g_k = Dx_k x_k + Du_k u_k.
+template <int NX, int NU, int N, int NG = 0>
 struct OcpQpSolution {
   static constexpr int NZ = NX + NU;
   using VecX = Eigen::Matrix<double, NX, 1>;
   using VecU = Eigen::Matrix<double, NU, 1>;
   using VecZ = Eigen::Matrix<double, NZ, 1>;
+  using VecG = Eigen::Matrix<double, NG, 1>;
   StageArray<VecX, N + 1> x;
   StageArray<VecU, N> u;
   StageArray<VecX, N> pi;            // multiplier of x_{k+1} = A_k x_k + B_k u_k + b_k
   StageArray<VecZ, N + 1> lam_lb, lam_ub, s_lb, s_ub;
+  StageArray<VecG, N + 1> lam_glb, lam_gub, s_glb, s_gub;  // general rows (NG > 0)
   bool valid{false};                 // holds an iterate usable for warm start
 };
 
@@ -126,8 +141,10 @@ struct QpInfo {
   double res_equality{0.0};
   double res_complementarity{0.0};
   // kMaxIterations/kDeadline: the residuals above are those of the last interior iterate;
-  // its primal (x, u) was then projected onto the boxes, so every bound holds exactly.
+  // its primal (x, u) was then projected onto the boxes, so every box bound holds exactly.
+  // General rows (NG > 0) cannot be projected that way: they hold to general_violation.
   bool early_exit{false};
+  double general_violation{0.0};  // max over general rows of the bound violation (NG > 0)
   double kkt_residual() const noexcept {
     double m = res_stationarity > res_equality ? res_stationarity : res_equality;
     return m > res_complementarity ? m : res_complementarity;

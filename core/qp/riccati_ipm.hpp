@@ -8,7 +8,12 @@
 //    Hessian D = λ_l/s_l + λ_u/s_u on each stage; the remaining equality-constrained LQ
 //    problem is solved by a backward Riccati recursion (factorisation once per iteration,
 //    reused by predictor and corrector) and a forward substitution, O(N·(NX+NU)³);
-//  * x_0 is fixed and eliminated (dx_0 = 0).
+//  * x_0 is fixed and eliminated (dx_0 = 0);
+//  * NG general rows per stage, d_lb ≤ D_k z_k ≤ d_ub with D_k = [Du_k Dx_k] on z_k = [u_k; x_k]
+//    (template parameter, default 0): their slacks and multipliers are eliminated the same
+//    way, adding D_kᵀ Σ_k D_k (Σ = λ_l/s_l + λ_u/s_u per row) to the stage blocks R, S, Q and
+//    D_kᵀ(...) to the modified gradient. With NG = 0 all of it is `if constexpr`'d away: the
+//    box-only solver is compiled exactly as before.
 // Everything is fixed-size: the solver object holds all workspace, solve() never allocates.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -28,14 +33,15 @@ enum class WarmStart : std::uint8_t {
 /// pure integrators of the input, such as the NMPC's wrench states); the Riccati products with
 /// A then skip them (≈20 % fewer flops for the NMPC). The solver relies on it: pass 0 unless
 /// it holds exactly.
-template <int NX, int NU, int N, int NI = 0>
+template <int NX, int NU, int N, int NI = 0, int NG = 0>
 class RiccatiIpm {
  public:
   static_assert(NI >= 0 && NI < NX, "NI leading integrator rows must leave a dense block");
+  static_assert(NG >= 0, "NG general rows per stage");
   static constexpr int NZ = NX + NU;
   static constexpr int NR = NX - NI;  // rows of A that are dense
-  using Qp = OcpQp<NX, NU, N>;
-  using Solution = OcpQpSolution<NX, NU, N>;
+  using Qp = OcpQp<NX, NU, N, NG>;
+  using Solution = OcpQpSolution<NX, NU, N, NG>;
   using MatXX = typename Qp::MatXX;
   using MatXU = typename Qp::MatXU;
   using MatUX = typename Qp::MatUX;
@@ -43,6 +49,7 @@ class RiccatiIpm {
   using VecX = typename Qp::VecX;
   using VecU = typename Qp::VecU;
   using VecZ = Eigen::Matrix<double, NZ, 1>;
+  using VecG = Eigen::Matrix<double, NG, 1>;
 
   explicit RiccatiIpm(const QpOptions& opt = {}) noexcept : opt_(opt) {}
   void set_options(const QpOptions& opt) noexcept { opt_ = opt; }
@@ -96,6 +103,7 @@ class RiccatiIpm {
         info.status = it >= opt_.max_iterations ? QpStatus::kMaxIterations : QpStatus::kDeadline;
         info.early_exit = true;
         project_primal(sol);
+        if constexpr (NG > 0) info.general_violation = general_violation(qp, sol);
         sol.valid = true;
         return info;
       }
@@ -109,6 +117,10 @@ class RiccatiIpm {
         const auto i = idx(k);
         rc_l_[i] = sol.s_lb[i].cwiseProduct(sol.lam_lb[i]);
         rc_u_[i] = sol.s_ub[i].cwiseProduct(sol.lam_ub[i]);
+        if constexpr (NG > 0) {
+          rcg_l_[i] = sol.s_glb[i].cwiseProduct(sol.lam_glb[i]);
+          rcg_u_[i] = sol.s_gub[i].cwiseProduct(sol.lam_gub[i]);
+        }
       }
       newton_direction(qp, sol);
       const double a_aff = std::fmin(1.0, max_step(sol));
@@ -117,6 +129,10 @@ class RiccatiIpm {
         const auto i = idx(k);
         mu_aff += (sol.s_lb[i] + a_aff * ds_l_[i]).dot(sol.lam_lb[i] + a_aff * dl_l_[i]);
         mu_aff += (sol.s_ub[i] + a_aff * ds_u_[i]).dot(sol.lam_ub[i] + a_aff * dl_u_[i]);
+        if constexpr (NG > 0) {
+          mu_aff += (sol.s_glb[i] + a_aff * dsg_l_[i]).dot(sol.lam_glb[i] + a_aff * dlg_l_[i]);
+          mu_aff += (sol.s_gub[i] + a_aff * dsg_u_[i]).dot(sol.lam_gub[i] + a_aff * dlg_u_[i]);
+        }
       }
       mu_aff = n_bounds_ > 0 ? mu_aff / n_bounds_ : 0.0;
       const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
@@ -129,6 +145,10 @@ class RiccatiIpm {
         const auto i = idx(k);
         rc_l_[i] += (ds_l_[i].cwiseProduct(dl_l_[i]) - sigma_mu * m_l_[i]).cwiseProduct(m_l_[i]);
         rc_u_[i] += (ds_u_[i].cwiseProduct(dl_u_[i]) - sigma_mu * m_u_[i]).cwiseProduct(m_u_[i]);
+        if constexpr (NG > 0) {
+          rcg_l_[i] += (dsg_l_[i].cwiseProduct(dlg_l_[i]) - sigma_mu * mg_l_[i]).cwiseProduct(mg_l_[i]);
+          rcg_u_[i] += (dsg_u_[i].cwiseProduct(dlg_u_[i]) - sigma_mu * mg_u_[i]).cwiseProduct(mg_u_[i]);
+        }
       }
       newton_direction(qp, sol);
       double alpha = opt_.step_fraction * max_step(sol);
@@ -169,7 +189,40 @@ class RiccatiIpm {
         ub_[i](j) = fu ? ub(j) : 0.0;
         n_bounds_ += (fl ? 1 : 0) + (fu ? 1 : 0);
       }
+      if constexpr (NG > 0) {
+        for (int j = 0; j < NG; ++j) {
+          const bool fl = std::isfinite(qp.d_lb[i](j));
+          const bool fu = std::isfinite(qp.d_ub[i](j));
+          mg_l_[i](j) = fl ? 1.0 : 0.0;
+          mg_u_[i](j) = fu ? 1.0 : 0.0;
+          glb_[i](j) = fl ? qp.d_lb[i](j) : 0.0;
+          gub_[i](j) = fu ? qp.d_ub[i](j) : 0.0;
+          n_bounds_ += (fl ? 1 : 0) + (fu ? 1 : 0);
+        }
+      }
     }
+  }
+
+  // General rows at stage k: D_k z_k = Dx_k x_k + Du_k u_k (no u at k = N).
+  VecG g_of(const Qp& qp, const Solution& sol, int k) const noexcept {
+    const auto i = idx(k);
+    VecG g = qp.Dx[i] * sol.x[i];
+    if (k < N) g.noalias() += qp.Du[i] * sol.u[i];
+    return g;
+  }
+
+  // Largest violation of a general row by the current primal (early exits report it).
+  double general_violation(const Qp& qp, const Solution& sol) const noexcept {
+    double v = 0.0;
+    for (int k = 0; k <= N; ++k) {
+      const auto i = idx(k);
+      const VecG g = g_of(qp, sol, k);
+      for (int j = 0; j < NG; ++j) {
+        if (mg_l_[i](j) > 0.0) v = std::fmax(v, glb_[i](j) - g(j));
+        if (mg_u_[i](j) > 0.0) v = std::fmax(v, g(j) - gub_[i](j));
+      }
+    }
+    return v;
   }
 
   VecZ z_of(const Solution& sol, int k) const noexcept {
@@ -220,6 +273,23 @@ class RiccatiIpm {
           sol.lam_ub[i](j) = 0.0;
         }
       }
+      if constexpr (NG > 0) {
+        const VecG g = g_of(qp, sol, k);
+        for (int j = 0; j < NG; ++j) {
+          if (mg_l_[i](j) > 0.0) {
+            start(g(j) - glb_[i](j), sol.lam_glb[i](j), sol.s_glb[i](j), sol.lam_glb[i](j));
+          } else {
+            sol.s_glb[i](j) = 1.0;
+            sol.lam_glb[i](j) = 0.0;
+          }
+          if (mg_u_[i](j) > 0.0) {
+            start(gub_[i](j) - g(j), sol.lam_gub[i](j), sol.s_gub[i](j), sol.lam_gub[i](j));
+          } else {
+            sol.s_gub[i](j) = 1.0;
+            sol.lam_gub[i](j) = 0.0;
+          }
+        }
+      }
     }
   }
 
@@ -245,6 +315,19 @@ class RiccatiIpm {
         g.template tail<NX>().setZero();
       }
       g += sol.lam_ub[i] - sol.lam_lb[i];
+      if constexpr (NG > 0) {
+        const VecG dl = sol.lam_gub[i] - sol.lam_glb[i];
+        if (k < N) g.template head<NU>().noalias() += qp.Du[i].transpose() * dl;
+        if (k > 0) g.template tail<NX>().noalias() += qp.Dx[i].transpose() * dl;
+        const VecG gv = g_of(qp, sol, k);
+        rgl_[i] = (gv - glb_[i] - sol.s_glb[i]).cwiseProduct(mg_l_[i]);
+        rgu_[i] = (gub_[i] - gv - sol.s_gub[i]).cwiseProduct(mg_u_[i]);
+        re = std::fmax(re, rgl_[i].template lpNorm<Eigen::Infinity>());
+        re = std::fmax(re, rgu_[i].template lpNorm<Eigen::Infinity>());
+        comp += sol.s_glb[i].dot(sol.lam_glb[i]) + sol.s_gub[i].dot(sol.lam_gub[i]);
+        cmax = std::fmax(cmax, sol.s_glb[i].cwiseProduct(sol.lam_glb[i]).maxCoeff());
+        cmax = std::fmax(cmax, sol.s_gub[i].cwiseProduct(sol.lam_gub[i]).maxCoeff());
+      }
       rg_[i] = g;
       rs = std::fmax(rs, g.template lpNorm<Eigen::Infinity>());
       const VecZ z = z_of(sol, k);
@@ -268,9 +351,16 @@ class RiccatiIpm {
     for (int k = 0; k <= N; ++k) {
       const auto i = idx(k);
       D_[i] = sol.lam_lb[i].cwiseQuotient(sol.s_lb[i]) + sol.lam_ub[i].cwiseQuotient(sol.s_ub[i]);
+      if constexpr (NG > 0) {
+        const VecG sig = sol.lam_glb[i].cwiseQuotient(sol.s_glb[i]) +
+                         sol.lam_gub[i].cwiseQuotient(sol.s_gub[i]);
+        SDx_[i].noalias() = sig.asDiagonal() * qp.Dx[i];
+        SDu_[i].noalias() = sig.asDiagonal() * qp.Du[i];
+      }
     }
     P_[idx(N)] = qp.Q[idx(N)];
     P_[idx(N)].diagonal() += D_[idx(N)].template tail<NX>();
+    if constexpr (NG > 0) P_[idx(N)].noalias() += qp.Dx[idx(N)].transpose() * SDx_[idx(N)];
     for (int k = N - 1; k >= 0; --k) {
       const auto i = idx(k);
       const MatXX& Pn = P_[i + 1];
@@ -278,6 +368,7 @@ class RiccatiIpm {
       MatUU Rb = qp.R[i];
       Rb.noalias() += qp.B[i].transpose() * PB_;
       Rb.diagonal() += D_[i].template head<NU>();
+      if constexpr (NG > 0) Rb.noalias() += qp.Du[i].transpose() * SDu_[i];  // Duᵀ Σ Du
       chol_[i].compute(Rb);
       if (chol_[i].info() != Eigen::Success) return false;
       if (k == 0) break;  // dx_0 = 0: stage 0 needs only the input block
@@ -287,9 +378,11 @@ class RiccatiIpm {
       if constexpr (NI > 0) PA_.template leftCols<NI>() += Pn.template leftCols<NI>();
       MatUX Sb = qp.S[i];
       Sb.noalias() += qp.B[i].transpose() * PA_;
+      if constexpr (NG > 0) Sb.noalias() += qp.Du[i].transpose() * SDx_[i];  // Duᵀ Σ Dx
       K_[i] = -chol_[i].solve(Sb);
       MatXX& P = P_[i];
       P = qp.Q[i];
+      if constexpr (NG > 0) P.noalias() += qp.Dx[i].transpose() * SDx_[i];  // Dxᵀ Σ Dx
       P.noalias() += Ab.transpose() * PA_.template bottomRows<NR>();  // Aᵀ(PA)
       if constexpr (NI > 0) P.template topRows<NI>() += PA_.template topRows<NI>();
       P.noalias() += Sb.transpose() * K_[i];
@@ -307,6 +400,12 @@ class RiccatiIpm {
       const auto i = idx(k);
       gt_[i] = rg_[i] + (rc_l_[i] + sol.lam_lb[i].cwiseProduct(rl_[i])).cwiseQuotient(sol.s_lb[i]) -
                (rc_u_[i] + sol.lam_ub[i].cwiseProduct(ru_[i])).cwiseQuotient(sol.s_ub[i]);
+      if constexpr (NG > 0) {
+        const VecG w = (rcg_l_[i] + sol.lam_glb[i].cwiseProduct(rgl_[i])).cwiseQuotient(sol.s_glb[i]) -
+                       (rcg_u_[i] + sol.lam_gub[i].cwiseProduct(rgu_[i])).cwiseQuotient(sol.s_gub[i]);
+        if (k < N) gt_[i].template head<NU>().noalias() += qp.Du[i].transpose() * w;
+        if (k > 0) gt_[i].template tail<NX>().noalias() += qp.Dx[i].transpose() * w;
+      }
     }
     p_[idx(N)] = gt_[idx(N)].template tail<NX>();
     for (int k = N - 1; k >= 0; --k) {
@@ -343,6 +442,14 @@ class RiccatiIpm {
       ds_u_[i] = (ru_[i] - dz).cwiseProduct(m_u_[i]);
       dl_l_[i] = -(rc_l_[i] + sol.lam_lb[i].cwiseProduct(ds_l_[i])).cwiseQuotient(sol.s_lb[i]);
       dl_u_[i] = -(rc_u_[i] + sol.lam_ub[i].cwiseProduct(ds_u_[i])).cwiseQuotient(sol.s_ub[i]);
+      if constexpr (NG > 0) {
+        VecG dg = qp.Dx[i] * dx_[i];  // dx_0 = 0
+        if (k < N) dg.noalias() += qp.Du[i] * du_[i];
+        dsg_l_[i] = (dg + rgl_[i]).cwiseProduct(mg_l_[i]);
+        dsg_u_[i] = (rgu_[i] - dg).cwiseProduct(mg_u_[i]);
+        dlg_l_[i] = -(rcg_l_[i] + sol.lam_glb[i].cwiseProduct(dsg_l_[i])).cwiseQuotient(sol.s_glb[i]);
+        dlg_u_[i] = -(rcg_u_[i] + sol.lam_gub[i].cwiseProduct(dsg_u_[i])).cwiseQuotient(sol.s_gub[i]);
+      }
     }
   }
 
@@ -356,6 +463,14 @@ class RiccatiIpm {
         if (dl_l_[i](j) < 0.0) a = std::fmin(a, -sol.lam_lb[i](j) / dl_l_[i](j));
         if (ds_u_[i](j) < 0.0) a = std::fmin(a, -sol.s_ub[i](j) / ds_u_[i](j));
         if (dl_u_[i](j) < 0.0) a = std::fmin(a, -sol.lam_ub[i](j) / dl_u_[i](j));
+      }
+      if constexpr (NG > 0) {
+        for (int j = 0; j < NG; ++j) {
+          if (dsg_l_[i](j) < 0.0) a = std::fmin(a, -sol.s_glb[i](j) / dsg_l_[i](j));
+          if (dlg_l_[i](j) < 0.0) a = std::fmin(a, -sol.lam_glb[i](j) / dlg_l_[i](j));
+          if (dsg_u_[i](j) < 0.0) a = std::fmin(a, -sol.s_gub[i](j) / dsg_u_[i](j));
+          if (dlg_u_[i](j) < 0.0) a = std::fmin(a, -sol.lam_gub[i](j) / dlg_u_[i](j));
+        }
       }
     }
     return a;
@@ -389,6 +504,12 @@ class RiccatiIpm {
       sol.s_ub[i] += a * ds_u_[i];
       sol.lam_lb[i] += a * dl_l_[i];
       sol.lam_ub[i] += a * dl_u_[i];
+      if constexpr (NG > 0) {
+        sol.s_glb[i] += a * dsg_l_[i];
+        sol.s_gub[i] += a * dsg_u_[i];
+        sol.lam_glb[i] += a * dlg_l_[i];
+        sol.lam_gub[i] += a * dlg_u_[i];
+      }
     }
   }
 
@@ -414,6 +535,11 @@ class RiccatiIpm {
   StageArray<VecU, N> du_;
   StageArray<VecX, N> dpi_;
   StageArray<VecZ, N + 1> ds_l_, ds_u_, dl_l_, dl_u_;
+  // General rows (zero-sized for NG = 0): bounds and masks, residuals, Σ·D, direction.
+  StageArray<VecG, N + 1> glb_, gub_, mg_l_, mg_u_, rgl_, rgu_, rcg_l_, rcg_u_;
+  StageArray<typename Qp::MatGX, N + 1> SDx_;
+  StageArray<typename Qp::MatGU, N + 1> SDu_;
+  StageArray<VecG, N + 1> dsg_l_, dsg_u_, dlg_l_, dlg_u_;
 };
 
 }  // namespace omav::qp
