@@ -373,6 +373,15 @@ nmpc:
     torque_max_B_Nm: vehicle
     force_rate_max_B_N_s: [200.0, 200.0, 200.0]    # eq. 14
     torque_rate_max_B_Nm_s: [40.0, 40.0, 40.0]
+  # box: the wrench is bounded by the boxes above only (eq. 14-15). envelope: also by each
+  # tilt unit's thrust (idle .. maximum, from vehicle.rotor speeds) and servo slew rate
+  # (vehicle.tilt_rate_limit_rad_s), as rows through A⁺, re-linearised every tick
+  # (docs/envelope.md). The saturating variant: --set vehicle.wrench_limits.force_N=[60.0,60.0,90.0].
+  wrench_constraints: box
+  envelope:
+    thrust_margin_fraction: 0.03         # of a unit's maximum thrust kept free
+    tilt_rate_margin_fraction: 0.1       # of tilt_rate_limit_rad_s kept free
+    tilt_row_min_thrust_fraction: 0.05   # no tilt-rate row below this fraction of max thrust
   terminal_care: true                    # Q_N from the CARE at hover (else Q_N = Q)
   sqp_iterations: 1                      # 1 = real-time iteration
   apply: interpolate                     # interpolate: f_0 + u_0 (t − t_0); zoh: f_1 (paper)

@@ -7,7 +7,7 @@ set(OMAV_CORE_DEPS_reference omav_core_model)
 set(OMAV_CORE_DEPS_control omav_core_model omav_core_reference)
 set(OMAV_CORE_DEPS_qp "")
 set(OMAV_CORE_DEPS_estimation omav_core_model)
-set(OMAV_CORE_DEPS_nmpc omav_core_model omav_core_reference omav_core_control omav_core_qp)
+set(OMAV_CORE_DEPS_nmpc omav_core_model omav_core_reference omav_core_control omav_core_qp omav_core_allocation)
 
 add_library(omav_core INTERFACE)
 target_include_directories(omav_core INTERFACE ${PROJECT_SOURCE_DIR})

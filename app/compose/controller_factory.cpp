@@ -36,8 +36,10 @@ ControllerStack build_pd(const ControllerContext& ctx) {
 ControllerStack build_nmpc(const ControllerContext& ctx) {
   ControllerStack s;
   s.name = "nmpc";
-  std::unique_ptr<nmpc::NmpcController> c =
-      nmpc::NmpcController::create(config::parse_nmpc(ctx.root, ctx.vehicle.limits), ctx.vehicle.body);
+  nmpc::NmpcParams p = config::parse_nmpc(ctx.root, ctx.vehicle.limits);
+  if (p.wrench_constraints == nmpc::WrenchConstraints::kEnvelope)
+    p.envelope = nmpc::make_wrench_envelope(ctx.vehicle.geometry, p.envelope.options);
+  std::unique_ptr<nmpc::NmpcController> c = nmpc::NmpcController::create(p, ctx.vehicle.body);
   if (!c) throw std::runtime_error("nmpc: terminal weight (CARE at hover) could not be computed");
   if (ctx.nmpc_cpu_deadline) c->set_clock(&runtime::thread_cpu_us, nullptr);
   s.controller = std::move(c);

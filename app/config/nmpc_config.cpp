@@ -88,6 +88,21 @@ nmpc::NmpcParams parse_nmpc(const YamlNode& root, const WrenchLimits& vehicle_li
   p.qp_feedback_budget_us = n.has("qp_feedback_budget_us")
                                 ? n.in_range("qp_feedback_budget_us", 0.0, 1e6)
                                 : d.qp_feedback_budget_us;
+  // Actuator envelope (issue 16, docs/envelope.md): optional, default box. The physical
+  // limits (rotor speeds, servo slew rate) come from `vehicle:`; here only the margins.
+  if (n.has("wrench_constraints") &&
+      n.one_of("wrench_constraints", {"box", "envelope"}) == "envelope")
+    p.wrench_constraints = nmpc::WrenchConstraints::kEnvelope;
+  if (n.has("envelope")) {
+    const YamlNode e = n.child("envelope");
+    nmpc::EnvelopeOptions& o = p.envelope.options;
+    if (e.has("thrust_margin_fraction"))
+      o.thrust_margin = e.in_range("thrust_margin_fraction", 0.0, 0.5);
+    if (e.has("tilt_rate_margin_fraction"))
+      o.tilt_rate_margin = e.in_range("tilt_rate_margin_fraction", 0.0, 0.9);
+    if (e.has("tilt_row_min_thrust_fraction"))
+      o.tilt_row_min_thrust = e.in_range("tilt_row_min_thrust_fraction", 0.0, 1.0);
+  }
   return p;
 }
 
@@ -104,7 +119,11 @@ KeyField nmpc_keys() {
                       value("terminal_care"), value("sqp_iterations"), value("apply"),
                       value("qp_max_iterations"), value("actuator_lead_s"), value("qp_tolerance"),
                       value("qp_warm_start_min"), value("qp_warm_start_slack_min"),
-                      value("qp_warm_start_near_min"), value("qp_feedback_budget_us")}));
+                      value("qp_warm_start_near_min"), value("qp_feedback_budget_us"),
+                      value("wrench_constraints"),
+                      key("envelope", mapping({value("thrust_margin_fraction"),
+                                               value("tilt_rate_margin_fraction"),
+                                               value("tilt_row_min_thrust_fraction")}))}));
 }
 
 }  // namespace omav::config

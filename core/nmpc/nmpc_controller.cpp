@@ -11,10 +11,10 @@ bool finite_input(const ControllerInput& in) noexcept {
          in.d_hat.df_W_N.allFinite() && in.d_hat.dtau_B_Nm.allFinite() && in.ref != nullptr;
 }
 
-template <int N>
+template <int N, int NG>
 std::unique_ptr<NmpcSolverBase> make_solver(const NmpcParams& p, const RigidBodyParams& b,
                                             bool& ok) {
-  auto s = std::make_unique<NmpcSolver<N>>(p, b);
+  auto s = std::make_unique<NmpcSolver<N, NG>>(p, b);
   ok = !p.terminal_care || s->terminal().ok;
   return s;
 }
@@ -25,8 +25,13 @@ std::unique_ptr<NmpcController> NmpcController::create(const NmpcParams& p,
                                                        const RigidBodyParams& body) {
   std::unique_ptr<NmpcSolverBase> s;
   bool ok = false;
-  if (p.horizon_steps == 20) s = make_solver<20>(p, body, ok);
-  else if (p.horizon_steps == 10) s = make_solver<10>(p, body, ok);
+  const bool env = p.wrench_constraints == WrenchConstraints::kEnvelope;
+  if (env && !p.envelope.valid()) return nullptr;
+  if (p.horizon_steps == 20) {
+    s = env ? make_solver<20, kEnvelopeRows>(p, body, ok) : make_solver<20, 0>(p, body, ok);
+  } else if (p.horizon_steps == 10) {
+    s = env ? make_solver<10, kEnvelopeRows>(p, body, ok) : make_solver<10, 0>(p, body, ok);
+  }
   if (!s || !ok) return nullptr;
   return std::unique_ptr<NmpcController>(new NmpcController(p, std::move(s)));
 }

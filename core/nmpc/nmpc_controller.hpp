@@ -18,7 +18,8 @@ namespace omav::nmpc {
 class NmpcController final : public WrenchController {
  public:
   /// Start-up (allocates): builds the solver for params.horizon_steps (10 or 20).
-  /// Returns null if N is not compiled or the terminal CARE failed.
+  /// Returns null if N is not compiled, the terminal CARE failed, or
+  /// params.wrench_constraints is kEnvelope without a valid params.envelope.
   static std::unique_ptr<NmpcController> create(const NmpcParams& params,
                                                 const RigidBodyParams& body);
 

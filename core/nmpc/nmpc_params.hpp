@@ -6,6 +6,7 @@
 
 #include "core/math/quaternion.hpp"
 #include "core/model/rigid_body.hpp"
+#include "core/nmpc/wrench_envelope.hpp"
 
 namespace omav::nmpc {
 
@@ -38,6 +39,11 @@ struct NmpcParams {
   Vec3 tau_max_B_Nm{Vec3::Constant(5.0)};
   Vec3 fdot_max_B_N_s{Vec3::Constant(200.0)};
   Vec3 taudot_max_B_Nm_s{Vec3::Constant(40.0)};
+  // Actuator envelope (issue 16, docs/envelope.md): with kEnvelope the per-unit thrust and
+  // tilt-rate rows of wrench_envelope.hpp are added to the boxes above; `envelope` holds the
+  // platform's data (make_wrench_envelope, filled where the geometry is known).
+  WrenchConstraints wrench_constraints{WrenchConstraints::kBox};
+  WrenchEnvelope envelope;
   // Terminal weight Q_N from the CARE at hover (true) or Q_N = Q (false).
   bool terminal_care{true};
   // Solver.

@@ -13,8 +13,8 @@ void normalise_quaternion(VecX& x) noexcept {
 
 }  // namespace
 
-template <int N>
-NmpcSolver<N>::NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb)
+template <int N, int NG>
+NmpcSolver<N, NG>::NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb)
     : params_(p), model_(ModelParams::from(rb)), terminal_(terminal_weight(rb, p)) {
   w_stage_ = stage_weight_diag(p);
   w_input_ = input_weight_diag(p);
@@ -33,8 +33,8 @@ NmpcSolver<N>::NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb)
   sol_.valid = false;
 }
 
-template <int N>
-void NmpcSolver<N>::reset(double t0_s, const VecX& x0, const Reference& ref) noexcept {
+template <int N, int NG>
+void NmpcSolver<N, NG>::reset(double t0_s, const VecX& x0, const Reference& ref) noexcept {
   ref_ = &ref;
   t0_ = t0_s;
   for (auto& x : xs_) x = x0;
@@ -44,8 +44,8 @@ void NmpcSolver<N>::reset(double t0_s, const VecX& x0, const Reference& ref) noe
   linearise();
 }
 
-template <int N>
-void NmpcSolver<N>::prepare(double t0_next_s, const Reference& ref) noexcept {
+template <int N, int NG>
+void NmpcSolver<N, NG>::prepare(double t0_next_s, const Reference& ref) noexcept {
   ref_ = &ref;
   // Shift: node k of the new horizon is at t0_next + kΔt; interpolate the previous solution
   // (states linearly, inputs piecewise constant), hold the last node beyond its end.
@@ -69,8 +69,8 @@ void NmpcSolver<N>::prepare(double t0_next_s, const Reference& ref) noexcept {
   linearise();
 }
 
-template <int N>
-void NmpcSolver<N>::evaluate_reference() noexcept {
+template <int N, int NG>
+void NmpcSolver<N, NG>::evaluate_reference() noexcept {
   for (int k = 0; k <= N; ++k) {
     NodeReference& n = nodes_[idx(k)];
     const ReferencePoint r = ref_->evaluate(t0_ + k * params_.dt_s);
@@ -86,8 +86,8 @@ void NmpcSolver<N>::evaluate_reference() noexcept {
   nodes_[idx(N)].wrench_rate = nodes_[idx(N - 1)].wrench_rate;
 }
 
-template <int N>
-void NmpcSolver<N>::linearise() noexcept {
+template <int N, int NG>
+void NmpcSolver<N, NG>::linearise() noexcept {
   if (ref_ == nullptr) return;
   evaluate_reference();
   VecX x_next;
@@ -138,6 +138,7 @@ void NmpcSolver<N>::linearise() noexcept {
       qp_.x_ub[i].template segment<3>(kTau) =
           params_.tau_max_B_Nm - xs_[i].template segment<3>(kTau);
     }
+    if constexpr (NG > 0) envelope_stage(k);
   }
   // QP warm start (zero deviation from the linearisation point, previous multipliers) and its
   // first factorisation, which do not depend on x0: off the latency path.
@@ -147,8 +148,27 @@ void NmpcSolver<N>::linearise() noexcept {
   ipm_.prepare(qp_, sol_);
 }
 
-template <int N>
-NmpcInfo NmpcSolver<N>::feedback(const VecX& x0_in) noexcept {
+// Envelope rows of stage k (wrench_envelope.hpp), in deviations from the linearisation
+// point (x̄_k, ū_k): thrust rows on the wrench state for k ≥ 1 (x_0 is the measured state),
+// tilt-rate rows on the input for k < N.
+template <int N, int NG>
+void NmpcSolver<N, NG>::envelope_stage(int k) noexcept {
+  if constexpr (NG > 0) {
+    const auto i = idx(k);
+    const Vec6 w_bar = xs_[i].template head<6>();
+    const Vec6 u_bar = k < N ? Vec6(us_[i]) : Vec6(Vec6::Zero());
+    envelope_rows(params_.envelope, w_bar, u_bar, k > 0, k < N, env_dx_, env_du_, qp_.d_lb[i],
+                  qp_.d_ub[i]);
+    qp_.Dx[i].setZero();
+    qp_.Dx[i].template leftCols<6>() = env_dx_;  // x = [f τ ...]: only the wrench enters
+    qp_.Du[i] = env_du_;
+  } else {
+    (void)k;
+  }
+}
+
+template <int N, int NG>
+NmpcInfo NmpcSolver<N, NG>::feedback(const VecX& x0_in) noexcept {
   NmpcInfo info;
   if (!x0_in.allFinite() || ref_ == nullptr) {
     info.status = NmpcStatus::kInvalidInput;
@@ -195,8 +215,8 @@ NmpcInfo NmpcSolver<N>::feedback(const VecX& x0_in) noexcept {
 // the bound, still inside its own box (eq. 14). Only if the box pair is infeasible from the
 // shifted start (a gap b_k larger than the rate allows) is f_{k+1} clamped alone (a gap the
 // next iteration closes). The applied f_0 + u_0 t then stays inside both boxes.
-template <int N>
-void NmpcSolver<N>::make_wrench_consistent() noexcept {
+template <int N, int NG>
+void NmpcSolver<N, NG>::make_wrench_consistent() noexcept {
   for (int k = 0; k < N; ++k) {
     const auto i = idx(k);
     for (int j = 0; j < 6; ++j) {
@@ -218,5 +238,7 @@ void NmpcSolver<N>::make_wrench_consistent() noexcept {
 
 template class NmpcSolver<10>;
 template class NmpcSolver<20>;
+template class NmpcSolver<10, kEnvelopeRows>;
+template class NmpcSolver<20, kEnvelopeRows>;
 
 }  // namespace omav::nmpc

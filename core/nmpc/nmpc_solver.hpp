@@ -12,7 +12,8 @@
 // shifted in prepare() (not after a QP step, which would reopen the shooting gaps and keep SQP
 // from converging), so |q| − 1 stays at the one-interval integration drift and never
 // accumulates. N is compile-time (fixed memory); N = 10 and N = 20 are
-// compiled in nmpc_solver.cpp. All workspace lives in the object (~0.3 MB for N = 20: create
+// compiled in nmpc_solver.cpp, each without (NG = 0: the boxes of eq. 14-15 only) and with
+// the actuator envelope (NG = kEnvelopeRows general rows per stage, wrench_envelope.hpp). All workspace lives in the object (~0.3 MB for N = 20: create
 // it on the heap at start-up).
 #include <cstdint>
 
@@ -77,12 +78,13 @@ class NmpcSolverBase {
   virtual double dt() const noexcept = 0;
 };
 
-template <int N>
+template <int N, int NG = 0>
 class NmpcSolver final : public NmpcSolverBase {
  public:
-  using Qp = qp::OcpQp<kNx, kNu, N>;
-  using QpSolution = qp::OcpQpSolution<kNx, kNu, N>;
-  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6>;  // f, τ rows of A are [I 0] (ḟ = u_f)
+  static_assert(NG == 0 || NG == kEnvelopeRows, "general rows: none or the envelope's");
+  using Qp = qp::OcpQp<kNx, kNu, N, NG>;
+  using QpSolution = qp::OcpQpSolution<kNx, kNu, N, NG>;
+  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG>;  // f, τ rows of A are [I 0] (ḟ = u_f)
 
   /// Start-up: solves the CARE for the terminal weight (allocates). Check terminal().ok.
   NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb);
@@ -114,6 +116,7 @@ class NmpcSolver final : public NmpcSolverBase {
  private:
   static constexpr std::size_t idx(int k) noexcept { return static_cast<std::size_t>(k); }
   void evaluate_reference() noexcept;
+  void envelope_stage(int k) noexcept;  // NG > 0: the envelope rows of stage k
   void make_wrench_consistent() noexcept;
 
   NmpcParams params_;
@@ -131,9 +134,12 @@ class NmpcSolver final : public NmpcSolverBase {
   QpSolver ipm_;
   qp::QpDeadline deadline_;
   Rk4Workspace rk4_;
+  Eigen::Matrix<double, kEnvelopeRows, 6> env_dx_, env_du_;  // envelope_stage() scratch
 };
 
 extern template class NmpcSolver<10>;
 extern template class NmpcSolver<20>;
+extern template class NmpcSolver<10, kEnvelopeRows>;
+extern template class NmpcSolver<20, kEnvelopeRows>;
 
 }  // namespace omav::nmpc
