@@ -42,6 +42,9 @@ struct WrenchEnvelope {
   std::array<double, kMaxEnvelopeUnits> thrust_idle_N{}, thrust_max_N{};
   double tilt_rate_max_rad_s{0.0};
   EnvelopeOptions options;
+  WrenchEnvelope() noexcept {
+    for (auto& m : M) m.setZero();
+  }
   bool valid() const noexcept { return n_units > 0 && n_units <= kMaxEnvelopeUnits; }
 };
 
