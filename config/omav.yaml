@@ -376,7 +376,11 @@ nmpc:
   # box: the wrench is bounded by the boxes above only (eq. 14-15). envelope: also by each
   # tilt unit's thrust (idle .. maximum, from vehicle.rotor speeds) and servo slew rate
   # (vehicle.tilt_rate_limit_rad_s), as rows through A⁺, re-linearised every tick
-  # (docs/envelope.md). The saturating variant: --set vehicle.wrench_limits.force_N=[60.0,60.0,90.0].
+  # (docs/envelope.md). Default box (envelope measured no worse on figure8 and figure8-fast
+  # only). A vehicle whose box lets the allocation saturate: the 10 kg variant,
+  #   omav_sim --scenario figure8-fast --set vehicle.mass_kg=10.0
+  #            --set vehicle.wrench_limits.force_N=[40.0,40.0,115.0]
+  # box: 91 % of ticks saturated, vehicle lost; envelope: 0 %, flown (docs/envelope.md).
   wrench_constraints: box
   envelope:
     thrust_margin_fraction: 0.03         # of a unit's maximum thrust kept free

@@ -68,6 +68,11 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   p.qp_warm_start_min = std::pow(10.0, -static_cast<double>(state.range(1)));
   if (state.range(2) > 0) p.fdot_max_B_N_s = Vec3::Constant(static_cast<double>(state.range(2)));
   p.qp_feedback_budget_us = static_cast<double>(state.range(3));
+  const bool env = state.range(4) > 0;
+  if (env) {  // issue 16: the actuator envelope's rows beside the boxes
+    p.wrench_constraints = nmpc::WrenchConstraints::kEnvelope;
+    p.envelope = nmpc::make_wrench_envelope(vehicle.geometry, p.envelope.options);
+  }
   auto c = nmpc::NmpcController::create(p, rb);
   // Deadline clock: this thread's CPU time (the budget is what the figures below measure).
   c->set_clock([](void*) noexcept { return thread_cpu_us(); }, nullptr);
@@ -138,7 +143,11 @@ void BM_NmpcFigureEight(benchmark::State& state) {
   state.counters["qp_iter_p50"] = it.p50;
   state.counters["qp_iter_max"] = it.max;
   state.counters["sizeof_solver_kB"] =
-      (p.horizon_steps == 20 ? sizeof(nmpc::NmpcSolver<20>) : sizeof(nmpc::NmpcSolver<10>)) / 1024.0;
+      static_cast<double>(
+          env ? (p.horizon_steps == 20 ? sizeof(nmpc::NmpcSolver<20, nmpc::kEnvelopeRows>)
+                                       : sizeof(nmpc::NmpcSolver<10, nmpc::kEnvelopeRows>))
+              : (p.horizon_steps == 20 ? sizeof(nmpc::NmpcSolver<20>) : sizeof(nmpc::NmpcSolver<10>))) /
+      1024.0;
   state.counters["not_converged"] = c->not_converged_count();
   state.counters["failed"] = c->failed_count();
   state.counters["qp_iter_p99"] = it.p99;
@@ -149,13 +158,17 @@ void BM_NmpcFigureEight(benchmark::State& state) {
 }
 // Args: N, −log10 of the QP warm-start multiplier floor (qp_warm_start_min), force-rate bound
 // [N/s] (0: the config's), feedback time budget [µs of thread CPU] (0: none, only the
-// iteration cap). The 8 N/s cases make the rate bound active on the figure eight.
+// iteration cap), wrench constraints (0: box, 1: box and actuator envelope, issue 16). The
+// 8 N/s cases make the rate bound active on the figure eight.
 BENCHMARK(BM_NmpcFigureEight)
-    ->Args({20, 8, 0, 0})  // shipped solver options, no budget
-    ->Args({20, 8, 0, 200})
-    ->Args({10, 8, 0, 0})
-    ->Args({20, 8, 8, 0})
-    ->Args({20, 8, 8, 200})  // shipped budget 200 µs
+    ->Args({20, 8, 0, 0, 0})  // shipped solver options, no budget
+    ->Args({20, 8, 0, 0, 1})
+    ->Args({20, 8, 0, 200, 0})
+    ->Args({10, 8, 0, 0, 0})
+    ->Args({20, 8, 8, 0, 0})
+    ->Args({20, 8, 8, 0, 1})
+    ->Args({20, 8, 8, 200, 0})  // shipped budget 200 µs
+    ->Args({20, 8, 8, 200, 1})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
