@@ -63,6 +63,21 @@ TEST(NmpcConfig, LateralForceBoundOfFig10IsAConfigChange) {
   EXPECT_EQ(p.horizon_steps, 10);
 }
 
+TEST(NmpcConfig, WrenchConstraintsDefaultToTheBoxAndSwitchToTheEnvelope) {
+  const nmpc::NmpcParams shipped = parse_nmpc(YamlNode::load_file(kShipped), vehicle_limits());
+  EXPECT_EQ(shipped.wrench_constraints, nmpc::WrenchConstraints::kBox);
+  EXPECT_DOUBLE_EQ(shipped.envelope.options.thrust_margin, 0.03);
+  EXPECT_DOUBLE_EQ(shipped.envelope.options.tilt_rate_margin, 0.1);
+  std::string t = shipped_text();
+  t = edit(t, "^  wrench_constraints:", "  wrench_constraints: envelope");
+  t = edit(t, "^    thrust_margin_fraction:", "    thrust_margin_fraction: 0.05");
+  t = edit(t, "^    tilt_row_min_thrust_fraction:", "    tilt_row_min_thrust_fraction: 0.2");
+  const nmpc::NmpcParams p = parse_nmpc(YamlNode::load_string(t, "t.yaml"), vehicle_limits());
+  EXPECT_EQ(p.wrench_constraints, nmpc::WrenchConstraints::kEnvelope);
+  EXPECT_DOUBLE_EQ(p.envelope.options.thrust_margin, 0.05);
+  EXPECT_DOUBLE_EQ(p.envelope.options.tilt_row_min_thrust, 0.2);
+}
+
 TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
   const std::string t = shipped_text();
   expect_error(edit(t, "^  horizon_steps:", "  horizon_steps: 15"), "nmpc.horizon_steps",
@@ -113,6 +128,14 @@ TEST(NmpcConfig, EveryBadValueNamesFileKeyAndExpectation) {
   expect_error(edit(t, "^  qp_max_iterations:", "  qp_max_iterations: 0"),
                "nmpc.qp_max_iterations", "an integer in [1, 200]");
   expect_error(edit(t, "^  qp_tolerance:", "  qp_tolerance: 1.0"), "nmpc.qp_tolerance", "a number in [1e-12, 0.01]");
+  expect_error(edit(t, "^  wrench_constraints:", "  wrench_constraints: polytope"),
+               "nmpc.wrench_constraints", "one of box|envelope");
+  expect_error(edit(t, "^    thrust_margin_fraction:", "    thrust_margin_fraction: 0.7"),
+               "nmpc.envelope.thrust_margin_fraction", "a number in [0, 0.5]");
+  expect_error(edit(t, "^    tilt_rate_margin_fraction:", "    tilt_rate_margin_fraction: -0.1"),
+               "nmpc.envelope.tilt_rate_margin_fraction", "a number in [0, 0.9]");
+  EXPECT_THROW(YamlNode::load_string(edit(t, "^    thrust_margin_fraction:", "    thrust_margin: 0.1"), "t.yaml"),
+               ConfigError);  // the schema knows the envelope's keys
   ASSERT_FALSE(std::regex_search(t.substr(t.find("\nnmpc:") + 6), std::regex("\n[a-z]")));  // no section after nmpc:
   expect_error(t.substr(0, t.find("\nnmpc:") + 1), "nmpc", "key is missing");  // nmpc: is the last section
 }
