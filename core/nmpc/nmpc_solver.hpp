@@ -84,7 +84,8 @@ class NmpcSolver final : public NmpcSolverBase {
   static_assert(NG == 0 || NG == kEnvelopeRows, "general rows: none or the envelope's");
   using Qp = qp::OcpQp<kNx, kNu, N, NG>;
   using QpSolution = qp::OcpQpSolution<kNx, kNu, N, NG>;
-  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG>;  // f, τ rows of A are [I 0] (ḟ = u_f)
+  // f, τ rows of A are [I 0] (ḟ = u_f); the envelope rows see only the wrench (6 columns).
+  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG, 6>;
 
   /// Start-up: solves the CARE for the terminal weight (allocates). Check terminal().ok.
   NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb);

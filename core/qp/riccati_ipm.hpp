@@ -33,11 +33,15 @@ enum class WarmStart : std::uint8_t {
 /// pure integrators of the input, such as the NMPC's wrench states); the Riccati products with
 /// A then skip them (≈20 % fewer flops for the NMPC). The solver relies on it: pass 0 unless
 /// it holds exactly.
-template <int NX, int NU, int N, int NI = 0, int NG = 0>
+/// NG: general rows per stage (ocp_qp.hpp). NGX (structure hint): every Dx_k is zero beyond
+/// its first NGX columns (the NMPC's envelope rows see only the wrench, 6 of 19 states); the
+/// barrier products Dxᵀ Σ Dx then touch only that block. The solver relies on it as on NI.
+template <int NX, int NU, int N, int NI = 0, int NG = 0, int NGX = NX>
 class RiccatiIpm {
  public:
   static_assert(NI >= 0 && NI < NX, "NI leading integrator rows must leave a dense block");
   static_assert(NG >= 0, "NG general rows per stage");
+  static_assert(NGX > 0 && NGX <= NX, "NGX leading state columns of Dx");
   static constexpr int NZ = NX + NU;
   static constexpr int NR = NX - NI;  // rows of A that are dense
   using Qp = OcpQp<NX, NU, N, NG>;
@@ -206,7 +210,7 @@ class RiccatiIpm {
   // General rows at stage k: D_k z_k = Dx_k x_k + Du_k u_k (no u at k = N).
   VecG g_of(const Qp& qp, const Solution& sol, int k) const noexcept {
     const auto i = idx(k);
-    VecG g = qp.Dx[i] * sol.x[i];
+    VecG g = qp.Dx[i].template leftCols<NGX>() * sol.x[i].template head<NGX>();
     if (k < N) g.noalias() += qp.Du[i] * sol.u[i];
     return g;
   }
@@ -318,7 +322,8 @@ class RiccatiIpm {
       if constexpr (NG > 0) {
         const VecG dl = sol.lam_gub[i] - sol.lam_glb[i];
         if (k < N) g.template head<NU>().noalias() += qp.Du[i].transpose() * dl;
-        if (k > 0) g.template tail<NX>().noalias() += qp.Dx[i].transpose() * dl;
+        if (k > 0)
+          g.template segment<NGX>(NU).noalias() += qp.Dx[i].template leftCols<NGX>().transpose() * dl;
         const VecG gv = g_of(qp, sol, k);
         rgl_[i] = (gv - glb_[i] - sol.s_glb[i]).cwiseProduct(mg_l_[i]);
         rgu_[i] = (gub_[i] - gv - sol.s_gub[i]).cwiseProduct(mg_u_[i]);
@@ -354,13 +359,15 @@ class RiccatiIpm {
       if constexpr (NG > 0) {
         const VecG sig = sol.lam_glb[i].cwiseQuotient(sol.s_glb[i]) +
                          sol.lam_gub[i].cwiseQuotient(sol.s_gub[i]);
-        SDx_[i].noalias() = sig.asDiagonal() * qp.Dx[i];
+        SDx_[i].noalias() = sig.asDiagonal() * qp.Dx[i].template leftCols<NGX>();
         SDu_[i].noalias() = sig.asDiagonal() * qp.Du[i];
       }
     }
     P_[idx(N)] = qp.Q[idx(N)];
     P_[idx(N)].diagonal() += D_[idx(N)].template tail<NX>();
-    if constexpr (NG > 0) P_[idx(N)].noalias() += qp.Dx[idx(N)].transpose() * SDx_[idx(N)];
+    if constexpr (NG > 0)
+      P_[idx(N)].template topLeftCorner<NGX, NGX>().noalias() +=
+          qp.Dx[idx(N)].template leftCols<NGX>().transpose() * SDx_[idx(N)];
     for (int k = N - 1; k >= 0; --k) {
       const auto i = idx(k);
       const MatXX& Pn = P_[i + 1];
@@ -378,11 +385,14 @@ class RiccatiIpm {
       if constexpr (NI > 0) PA_.template leftCols<NI>() += Pn.template leftCols<NI>();
       MatUX Sb = qp.S[i];
       Sb.noalias() += qp.B[i].transpose() * PA_;
-      if constexpr (NG > 0) Sb.noalias() += qp.Du[i].transpose() * SDx_[i];  // Duᵀ Σ Dx
+      if constexpr (NG > 0)
+        Sb.template leftCols<NGX>().noalias() += qp.Du[i].transpose() * SDx_[i];  // Duᵀ Σ Dx
       K_[i] = -chol_[i].solve(Sb);
       MatXX& P = P_[i];
       P = qp.Q[i];
-      if constexpr (NG > 0) P.noalias() += qp.Dx[i].transpose() * SDx_[i];  // Dxᵀ Σ Dx
+      if constexpr (NG > 0)
+        P.template topLeftCorner<NGX, NGX>().noalias() +=
+            qp.Dx[i].template leftCols<NGX>().transpose() * SDx_[i];  // Dxᵀ Σ Dx
       P.noalias() += Ab.transpose() * PA_.template bottomRows<NR>();  // Aᵀ(PA)
       if constexpr (NI > 0) P.template topRows<NI>() += PA_.template topRows<NI>();
       P.noalias() += Sb.transpose() * K_[i];
@@ -404,7 +414,8 @@ class RiccatiIpm {
         const VecG w = (rcg_l_[i] + sol.lam_glb[i].cwiseProduct(rgl_[i])).cwiseQuotient(sol.s_glb[i]) -
                        (rcg_u_[i] + sol.lam_gub[i].cwiseProduct(rgu_[i])).cwiseQuotient(sol.s_gub[i]);
         if (k < N) gt_[i].template head<NU>().noalias() += qp.Du[i].transpose() * w;
-        if (k > 0) gt_[i].template tail<NX>().noalias() += qp.Dx[i].transpose() * w;
+        if (k > 0)
+          gt_[i].template segment<NGX>(NU).noalias() += qp.Dx[i].template leftCols<NGX>().transpose() * w;
       }
     }
     p_[idx(N)] = gt_[idx(N)].template tail<NX>();
@@ -443,7 +454,7 @@ class RiccatiIpm {
       dl_l_[i] = -(rc_l_[i] + sol.lam_lb[i].cwiseProduct(ds_l_[i])).cwiseQuotient(sol.s_lb[i]);
       dl_u_[i] = -(rc_u_[i] + sol.lam_ub[i].cwiseProduct(ds_u_[i])).cwiseQuotient(sol.s_ub[i]);
       if constexpr (NG > 0) {
-        VecG dg = qp.Dx[i] * dx_[i];  // dx_0 = 0
+        VecG dg = qp.Dx[i].template leftCols<NGX>() * dx_[i].template head<NGX>();  // dx_0 = 0
         if (k < N) dg.noalias() += qp.Du[i] * du_[i];
         dsg_l_[i] = (dg + rgl_[i]).cwiseProduct(mg_l_[i]);
         dsg_u_[i] = (rgu_[i] - dg).cwiseProduct(mg_u_[i]);
@@ -537,7 +548,7 @@ class RiccatiIpm {
   StageArray<VecZ, N + 1> ds_l_, ds_u_, dl_l_, dl_u_;
   // General rows (zero-sized for NG = 0): bounds and masks, residuals, Σ·D, direction.
   StageArray<VecG, N + 1> glb_, gub_, mg_l_, mg_u_, rgl_, rgu_, rcg_l_, rcg_u_;
-  StageArray<typename Qp::MatGX, N + 1> SDx_;
+  StageArray<Eigen::Matrix<double, NG, NGX>, N + 1> SDx_;
   StageArray<typename Qp::MatGU, N + 1> SDu_;
   StageArray<VecG, N + 1> dsg_l_, dsg_u_, dlg_l_, dlg_u_;
 };

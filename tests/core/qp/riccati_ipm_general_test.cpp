@@ -319,6 +319,37 @@ TEST(RiccatiIpmGeneral, UnboundedGeneralRowsGiveTheBoxOnlySolverExactly) {
   for (std::size_t k = 0; k < 20; ++k) EXPECT_LE((a->u[k] - b->u[k]).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
+TEST(RiccatiIpmGeneral, LeadingColumnHintGivesTheFullSolution) {
+  // Dx_k zero beyond its first 3 columns: the structured products (NGX = 3) must give the
+  // same iterates as the full ones.
+  auto qp = std::make_unique<OcpQp<19, 6, 20, 12>>();
+  random_qp(*qp, 61, true);
+  for (auto& D : qp->Dx) D.rightCols<16>().setZero();
+  for (std::size_t k = 1; k <= 20; ++k) {  // re-centre the bounds on the trajectory's rows
+    qp->d_lb[k].setConstant(-kInf);
+    qp->d_ub[k].setConstant(kInf);
+  }
+  auto full = std::make_unique<RiccatiIpm<19, 6, 20, 0, 12>>();
+  auto hint = std::make_unique<RiccatiIpm<19, 6, 20, 0, 12, 3>>();
+  auto a = std::make_unique<OcpQpSolution<19, 6, 20, 12>>();
+  auto b = std::make_unique<OcpQpSolution<19, 6, 20, 12>>();
+  ASSERT_EQ(full->solve(*qp, *a, WarmStart::kCold).status, QpStatus::kSolved);
+  // Bound the rows around the solution so that some are active, then solve both again.
+  for (std::size_t k = 1; k <= 20; ++k) {
+    const Eigen::Matrix<double, 12, 1> g = qp->Dx[k] * a->x[k] + (k < 20 ? (qp->Du[k] * a->u[k]).eval() : Eigen::Matrix<double, 12, 1>::Zero().eval());
+    qp->d_lb[k] = g.array() - 0.05;
+    qp->d_ub[k] = g.array() + 0.01 * static_cast<double>(k % 3);
+  }
+  const QpInfo ia = full->solve(*qp, *a, WarmStart::kCold);
+  const QpInfo ib = hint->solve(*qp, *b, WarmStart::kCold);
+  ASSERT_EQ(ia.status, QpStatus::kSolved);
+  EXPECT_EQ(ia.iterations, ib.iterations);
+  double lam = 0.0;
+  for (std::size_t k = 0; k <= 20; ++k) lam = std::max(lam, a->lam_gub[k].maxCoeff());
+  EXPECT_GT(lam, 1e-3);  // some rows are active
+  for (std::size_t k = 0; k < 20; ++k) EXPECT_LE((a->u[k] - b->u[k]).lpNorm<Eigen::Infinity>(), 1e-10);
+}
+
 TEST(RiccatiIpmGeneral, PreparedAndWarmSolvesWithGeneralRowsStayCorrectAndHeapFree) {
   auto qp = std::make_unique<OcpQp<19, 6, 20, 12>>();
   random_qp(*qp, 7, true);
