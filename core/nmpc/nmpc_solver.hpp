@@ -30,7 +30,8 @@ namespace omav::nmpc {
 enum class NmpcStatus : std::uint8_t {
   kOk = 0,
   kQpNotConverged,  // QP ended early (iteration cap or time budget, see qp.status): the
-                    // last iterate, made feasible for the boxes, was applied
+                    // last iterate, made feasible for the boxes, was applied (envelope rows
+                    // hold only to qp.general_violation then)
   kQpFailed,        // QP failed or produced non-finite values: shifted previous solution kept
   kInvalidInput,    // x0 not finite: nothing changed
 };
