@@ -376,6 +376,19 @@ nmpc:
     torque_max_B_Nm: vehicle
     force_rate_max_B_N_s: [200.0, 200.0, 200.0]    # eq. 14
     torque_rate_max_B_Nm_s: [40.0, 40.0, 40.0]
+  # box: the wrench is bounded by the boxes above only (eq. 14-15). envelope: also by each
+  # tilt unit's thrust (idle .. maximum, from vehicle.rotor speeds) and servo slew rate
+  # (vehicle.tilt_rate_limit_rad_s), as rows through A⁺, re-linearised every tick
+  # (docs/envelope.md). Default box (envelope measured no worse on figure8 and figure8-fast
+  # only). A vehicle whose box lets the allocation saturate: the 10 kg variant,
+  #   omav_sim --scenario figure8-fast --set vehicle.mass_kg=10.0
+  #            --set vehicle.wrench_limits.force_N=[40.0,40.0,115.0]
+  # box: 91 % of ticks saturated, vehicle lost; envelope: 0 %, flown (docs/envelope.md).
+  wrench_constraints: box
+  envelope:
+    thrust_margin_fraction: 0.03         # of a unit's maximum thrust kept free
+    tilt_rate_margin_fraction: 0.1       # of tilt_rate_limit_rad_s kept free
+    tilt_row_min_thrust_fraction: 0.05   # no tilt-rate row below this fraction of max thrust
   terminal_care: true                    # Q_N from the CARE at hover (else Q_N = Q)
   sqp_iterations: 1                      # 1 = real-time iteration
   apply: interpolate                     # interpolate: f_0 + u_0 (t − t_0); zoh: f_1 (paper)
