@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "core/allocation/allocator.hpp"
 #include "core/allocation/radial_geometry.hpp"
@@ -137,6 +139,7 @@ TEST(MinPowerAllocation, ConvergesToTheIndependentMinimumOfShaftPowerAndKeepsThe
   std::mt19937 rng(11);
   int compared = 0;
   double saving_sum = 0.0;
+  std::vector<double> power_saving, w2_saving;
   for (int k = 0; k < 40; ++k) {
     const Wrench w = random_wrench(rng);
     Allocator pinv(g);
@@ -168,10 +171,31 @@ TEST(MinPowerAllocation, ConvergesToTheIndependentMinimumOfShaftPowerAndKeepsThe
     EXPECT_GE(P_mp, P_ref * (1.0 - 1e-5)) << "wrench " << k;
     EXPECT_LE(P_mp, rp.rotor_power_W * (1.0 + 1e-12)) << "never more than the pseudo-inverse";
     saving_sum += 1.0 - P_mp / rp.rotor_power_W;
+    power_saving.push_back(1.0 - P_mp / rp.rotor_power_W);
+    // Σ ω² (∝ Σ T_i / n_i k_f: the paper's rotor-speed measure), from the commanded speeds.
+    auto sum_w2 = [](const AllocationResult& r) {
+      double s2 = 0.0;
+      for (double w_rad_s : r.rotor_speed_rad_s) s2 += w_rad_s * w_rad_s;
+      return s2;
+    };
+    w2_saving.push_back(1.0 - sum_w2(rm) / sum_w2(rp));
     ++compared;
   }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
   std::printf("min-power vs pseudo-inverse: %d wrenches, mean shaft-power saving %.3f %%\n", compared,
               100.0 * saving_sum / compared);
+  std::printf("  shaft power: median saving %.3f %%, largest %.3f %%, smallest %.3f %%\n",
+              100.0 * median(power_saving), 100.0 * *std::max_element(power_saving.begin(), power_saving.end()),
+              100.0 * *std::min_element(power_saving.begin(), power_saving.end()));
+  std::printf("  sum omega^2: median saving %.3f %%, largest %.3f %%, smallest %.3f %%\n",
+              100.0 * median(w2_saving), 100.0 * *std::max_element(w2_saving.begin(), w2_saving.end()),
+              100.0 * *std::min_element(w2_saving.begin(), w2_saving.end()));
+  // Σ ω² is not what is minimised, but at the power optimum it drops too (Σ T^{3/2} and Σ T
+  // move together near hover): the median saving is positive.
+  EXPECT_GT(median(w2_saving), 0.0);
   EXPECT_GE(compared, 20);
   EXPECT_GT(saving_sum / compared, 1e-4);  // the optimum is not the pseudo-inverse
 }
