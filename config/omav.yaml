@@ -145,9 +145,11 @@ scenarios:
     euler_period_s: [20.0, 8.0, 10.0]
   # type rotation: hover at position_m; from start_s the attitude turns by angle_deg about the
   # body axis axis_B within rotation_time_s (C³ septic profile, any attitude: no Euler angles).
-  # Both need the body force box widened (vehicle.wrench_limits.force_N x, y: 40 N < m g;
-  # docs/steep-attitude.md: --set vehicle.wrench_limits.force_N=[60.0,60.0,90.0]).
+  # Both need the body force box widened (vehicle.wrench_limits.force_N x, y: 40 N < m g at
+  # 90° of roll or pitch; docs/steep-attitude.md): their `set:` does it when they are flown
+  # (`set:` takes --set's "key.path=value" overrides; the command line's --set still wins).
   flip:                                  # one full turn about the body x axis (roll), in 12 s:
+    set: ["vehicle.wrench_limits.force_N=[60.0,60.0,90.0]"]
     type: rotation                       # faster, the tilts outrun their 3 rad/s slew limit;
     duration_s: 16.0                     # about body y the x-arm units must reverse thrust
     position_m: [0.0, 0.0, 1.0]          # (a π tilt jump) at 90°: lost with the pseudo-inverse,
@@ -160,6 +162,7 @@ scenarios:
   # it holds with the default disturbances (the tilt term loads them), lost with them off,
   # unless vehicle.allocation.method is min_power (its thrust floor keeps them loaded).
   hover-90:                              # pitch up to 90° in 3 s, then hover there
+    set: ["vehicle.wrench_limits.force_N=[60.0,60.0,90.0]"]
     type: rotation
     duration_s: 10.0
     position_m: [0.0, 0.0, 1.0]

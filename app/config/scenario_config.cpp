@@ -21,6 +21,7 @@ Scenario parse_scenario(const YamlNode& root, const std::string& name) {
     all.fail(name, "a scenario defined in the file (" + list + ")");
   }
   const YamlNode s = all.child(name);
+  (void)scenario_overrides(root, name);  // checked here too: parsing a scenario checks all its keys
   Scenario sc;
   sc.name = name;
   sc.duration_s = s.positive("duration_s");
@@ -63,10 +64,30 @@ Scenario parse_scenario(const YamlNode& root, const std::string& name) {
   return sc;
 }
 
+std::vector<std::string> scenario_overrides(const YamlNode& root, const std::string& name) {
+  if (!root.has("scenarios")) return {};
+  const YamlNode all = root.child("scenarios");
+  if (!all.has(name)) return {};
+  const YamlNode s = all.child(name);
+  if (!s.has("set")) return {};
+  const YAML::Node& list = s.raw()["set"];
+  const std::string expected = "a list of \"key.path=value\" overrides (as --set), not of scenarios.*";
+  if (!list.IsSequence()) s.fail("set", expected);
+  std::vector<std::string> out;
+  for (const YAML::Node& e : list) {
+    if (!e.IsScalar()) s.fail("set", expected);
+    const std::string a = e.Scalar();
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0 || a.rfind("scenarios.", 0) == 0) s.fail("set", expected + ", got '" + a + "'");
+    out.push_back(a);
+  }
+  return out;
+}
+
 KeyField scenario_keys() {
   using namespace keys;
   return key("scenarios",
-             named(selected_by("type", {value("type"), value("duration_s")},
+             named(selected_by("type", {value("type"), value("duration_s"), value("set")},
                                {{"harmonic", {value("ramp_s"), value("position_offset_m"),
                                               value("position_amplitude_m"), value("position_period_s"),
                                               value("euler_amplitude_rad"), value("euler_period_s")}},

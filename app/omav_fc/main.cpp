@@ -69,7 +69,10 @@ namespace {
 // ---- configure: parse, allocate, validate ---------------------------------------------------
 // Returns 0, or the exit code of a refusal (its message printed).
 int configure(const Options& o, Flight& f) {
-  const auto root = config::YamlNode::load_file(o.config_path);
+  auto root = config::YamlNode::load_file(o.config_path);
+  // A flown scenario's own overrides (scenarios.<name>.set), as omav_sim applies them.
+  if (o.arm_auto && o.trajectory.empty())
+    for (const auto& a : config::scenario_overrides(root, o.scenario)) root.set_override(a);
   f.vehicle = config::parse_vehicle(root);
   f.rtp = config::parse_runtime(root);
   if (o.no_rt) {

@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
     if (opt.faults.odometry_vanish_at_s >= 0.0)
       throw std::invalid_argument("--fault odometry-vanish: omav_sim has no DDS odometry (omav_fc --hal sim --state dds)");
     config::YamlNode root = config::YamlNode::load_file(config_file);
+    // The scenario's own overrides first (scenarios.<name>.set), then the command line's.
+    if (opt.trajectory.empty() && opt.mission.empty())
+      for (const auto& o : config::scenario_overrides(root, opt.scenario)) root.set_override(o);
     for (const auto& o : overrides) root.set_override(o);
     if (!export_file.empty()) {
       const config::Scenario sc = config::parse_scenario(root, opt.scenario);

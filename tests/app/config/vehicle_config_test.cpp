@@ -5,6 +5,8 @@
 #include "tests/support/config_test_util.hpp"
 
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "app/config/pd_config.hpp"
 #include "app/config/scenario_config.hpp"
@@ -152,6 +154,46 @@ TEST(VehicleConfig, NegativeNoiseIsRefused) {
 TEST(VehicleConfig, NegativePdGainIsRefused) {
   expect_error(edit(shipped_text(), "^  kp_pos_1_s2:", "  kp_pos_1_s2: [16.0, -1.0, 16.0]"),
                "pd.kp_pos_1_s2[1]", "a number >= 0");
+}
+
+TEST(VehicleConfig, AScenariosOwnOverridesApplyWhenItIsFlownAndTheCommandLineWins) {
+  YamlNode root = YamlNode::load_file(kShipped);
+  // hover-90 and flip carry the wider force box (40 N < m g at 90°); figure8 carries nothing.
+  EXPECT_TRUE(scenario_overrides(root, "figure8").empty());
+  const std::vector<std::string> o = scenario_overrides(root, "hover-90");
+  ASSERT_EQ(o.size(), 1u);
+  EXPECT_EQ(o[0], "vehicle.wrench_limits.force_N=[60.0,60.0,90.0]");
+  EXPECT_DOUBLE_EQ(parse_vehicle(root).limits.f_max_B_N.x(), 40.0);
+  for (const auto& a : o) root.set_override(a);
+  root.set_override("vehicle.wrench_limits.force_N=[55.0,60.0,90.0]");  // --set after it wins
+  const VehicleConfig v = parse_vehicle(root);
+  EXPECT_DOUBLE_EQ(v.limits.f_max_B_N.x(), 55.0);
+  EXPECT_DOUBLE_EQ(v.limits.f_max_B_N.y(), 60.0);
+  EXPECT_TRUE(scenario_overrides(root, "no-such-scenario").empty());
+}
+
+TEST(VehicleConfig, BadScenarioOverridesAreNamed) {
+  const std::string text = shipped_text();
+  // The first `set:` line of the shipped file is flip's (a regex: the brackets escaped).
+  const std::string kFlipSet = R"(^    set: \["vehicle\.wrench_limits)";
+  // Not a list, no '=', a scenarios.* key, an unknown key: each an error naming the scenario's set.
+  expect_error(edit(text, kFlipSet, "    set: 3"),
+               "scenarios.flip.set", "a list of \"key.path=value\" overrides");
+  expect_error(edit(text, kFlipSet, "    set: [\"vehicle.mass_kg\"]"),
+               "scenarios.flip.set", "got 'vehicle.mass_kg'");
+  expect_error(edit(text, kFlipSet,
+                    "    set: [\"scenarios.flip.angle_deg=10\"]"),
+               "scenarios.flip.set", "not of scenarios.*");
+  YamlNode root = YamlNode::load_string(
+      edit(text, kFlipSet, "    set: [\"vehicle.mass_kgg=4.0\"]"),
+      "test.yaml");
+  try {
+    for (const auto& a : scenario_overrides(root, "flip")) root.set_override(a);
+    FAIL() << "an unknown key in a scenario's set was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "vehicle.mass_kgg") << e.what();
+    EXPECT_NE(std::string(e.what()).find("mass_kg"), std::string::npos) << e.what();  // did you mean
+  }
 }
 
 TEST(VehicleConfig, UnknownScenarioListsTheKnownOnes) {
