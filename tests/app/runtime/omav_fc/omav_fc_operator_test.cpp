@@ -418,6 +418,28 @@ TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeri
   // It falls onto the simulated ground and rests there; a second flight in the same run (the
   // world is not frozen; flight time 0 of the second take-off comes from the flight step):
   // arm again once at rest, climb, hover at 1 m above the new start, land.
+  // "At rest" is the test's to wait for: right after the kill the vehicle is still at hover
+  // speed ~0 for the first ~10 ms of its fall, where the prearm check (|v| < 0.1 m/s) would
+  // accept an arm in the air (seen once in CI: the second take-off started at z 1 m, hovered
+  // at 2 m). So: on the ground (z < 0.05 m) and not moving over 100 ms, at most 5 s.
+  {
+    auto z_now = [&] {
+      std::istringstream p(f.status("position_W_m"));
+      double x = 9, y = 9, z = 9;
+      p >> x >> y >> z;
+      return z;
+    };
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    double z_prev = z_now();
+    bool grounded = false;
+    while (!grounded && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      const double z = z_now();
+      grounded = z < 0.05 && std::abs(z - z_prev) < 0.005;
+      z_prev = z;
+    }
+    ASSERT_TRUE(grounded) << "the killed vehicle did not come to rest on the ground within 5 s (z " << z_prev << ")";
+  }
   r = arm(f);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   r = f.ctl({"takeoff", "1"});
