@@ -320,7 +320,7 @@ flight:
     time_s: 0.5
   prearm:                                # `arm` needs, over the last window_s: no sample withheld,
     window_s: 1.0                        # at least min_sample_rate_hz new samples; and the vehicle
-    min_sample_rate_hz: 50.0             # at rest (|v| and |w| below these)
+    min_sample_rate_hz: 50.0             # at rest all that time (|v| and |w| below these)
     max_speed_m_s: 0.1
     max_rate_rad_s: 0.1
   degraded:                              # flying: more than max_withheld_fraction of the new samples

@@ -226,9 +226,9 @@ std::uint32_t FlightStep::prearm_failures(std::int64_t read_ns, const Allocation
     f |= kPrearmStateStream;
   if (guarded_.error_streak() > 0 || !in.actuators_answering) f |= kPrearmActuators;
   if (parts_.reference != nullptr && !reference_point_valid(parts_.reference->evaluate(0.0))) f |= kPrearmReference;
-  if (have_gated_ && (gated_.x.v_W_m_s().norm() > mp.prearm.max_speed_m_s ||
-                      gated_.x.w_B_rad_s.norm() > mp.prearm.max_rate_rad_s || !state_is_finite(gated_.x)))
-    f |= kPrearmNotAtRest;
+  // At rest over the whole window, not just in the newest sample: an arm in the first ~10 ms
+  // of the fall after a kill would otherwise pass (|v| still below the limit at 1 m height).
+  if (have_gated_ && rest_ticks_ < prearm_window_.length()) f |= kPrearmNotAtRest;
   if (in.shutdown) f |= kPrearmSupervisor;
   return f;
 }
@@ -249,6 +249,11 @@ AllocationOutput FlightStep::allocate(std::int64_t now_ns, const AllocationInput
     ctrl_ack_slot_ = traj_in_.ref_slot;
   }
   prearm_window_.push(tick_new_, tick_withheld_);
+  const PrearmParams& pa = p_.modes.prearm;
+  // Ticks since the newest accepted sample last moved (no sample yet: no motion seen).
+  const bool at_rest = !have_gated_ || (state_is_finite(gated_.x) && gated_.x.v_W_m_s().norm() <= pa.max_speed_m_s &&
+                                        gated_.x.w_B_rad_s.norm() <= pa.max_rate_rad_s);
+  rest_ticks_ = !at_rest ? 0 : (rest_ticks_ < prearm_window_.length() ? rest_ticks_ + 1 : rest_ticks_);
   degraded_window_.push(flying_ ? tick_new_ : 0, flying_ ? tick_withheld_ : 0);
   tick_new_ = tick_withheld_ = 0;
 

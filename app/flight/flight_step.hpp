@@ -191,6 +191,7 @@ class FlightStep {
   AllocationStatus st_;
   ModeMachine mode_;
   SampleWindow prearm_window_, degraded_window_;
+  int rest_ticks_{SampleWindow::kMaxTicks};  // ticks since the gated sample last moved (prearm)
   std::uint32_t tick_new_{0}, tick_withheld_{0};  // this tick's samples (observe())
   std::uint32_t ref_gen_seen_{0};
   std::uint32_t pending_slots_{0};    // slots of references not yet acknowledged by the control half

@@ -506,8 +506,24 @@ TEST(FlightModes, PrearmChecksNameEachFailingCheck) {
     r.run_s(0.1);
     EXPECT_EQ(r.send(cmd(OperatorVerb::kArm)).prearm_failures, static_cast<std::uint32_t>(kPrearmNotAtRest));
     r.x.w_B_rad_s.setZero();
+    r.run_s(0.1);  // at rest now, but not over the whole window (prearm.window_s 1 s)
+    EXPECT_EQ(r.send(cmd(OperatorVerb::kArm)).prearm_failures, static_cast<std::uint32_t>(kPrearmNotAtRest));
+    r.run_s(0.85);
+    EXPECT_EQ(r.send(cmd(OperatorVerb::kArm)).prearm_failures, static_cast<std::uint32_t>(kPrearmNotAtRest));
     r.run_s(0.1);
-    EXPECT_TRUE(r.send(cmd(OperatorVerb::kArm)).accepted());
+    EXPECT_TRUE(r.send(cmd(OperatorVerb::kArm)).accepted()) << r.last.reply.detail;
+  }
+  // One fast sample in the window (a bump, or the first milliseconds of a fall): still refused.
+  {
+    Rig r;
+    r.run_s(1.1);
+    r.x.v_B_m_s = Vec3(0.0, 0.0, -0.5);
+    r.tick();
+    r.x.v_B_m_s.setZero();
+    r.run_s(0.5);
+    EXPECT_EQ(r.send(cmd(OperatorVerb::kArm)).prearm_failures, static_cast<std::uint32_t>(kPrearmNotAtRest));
+    r.run_s(0.6);
+    EXPECT_TRUE(r.send(cmd(OperatorVerb::kArm)).accepted()) << r.last.reply.detail;
   }
   // Actuators not taking commands.
   {
