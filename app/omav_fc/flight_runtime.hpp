@@ -46,7 +46,7 @@
 #include "app/runtime/rt_monitor.hpp"
 #include "app/runtime/rt_setup.hpp"
 #include "app/runtime/runtime_params.hpp"
-#include "app/runtime/triple_buffer.hpp"
+#include "hal/triple_buffer.hpp"
 #include "app/telemetry/log_ring.hpp"
 #include "core/nmpc/nmpc_controller.hpp"
 #include "hal/time_base.hpp"
@@ -170,13 +170,13 @@ class FlightRuntime {
   const runtime::RtClock& clock_;
   telemetry::LogRing* log_;
   flight::FlightStep step_;
-  runtime::TripleBuffer<flight::StateEstimate> est_;
-  runtime::TripleBuffer<flight::TrajectoryMsg> traj_;
-  runtime::TripleBuffer<flight::AllocationStatus> alloc_status_;
-  runtime::TripleBuffer<flight::ControlStatus> control_status_;
-  runtime::TripleBuffer<OpsView> ops_view_;
-  runtime::TripleBuffer<OutputView> output_view_;
-  runtime::TripleBuffer<HorizonView> horizon_;
+  hal::TripleBuffer<flight::StateEstimate> est_;
+  hal::TripleBuffer<flight::TrajectoryMsg> traj_;
+  hal::TripleBuffer<flight::AllocationStatus> alloc_status_;
+  hal::TripleBuffer<flight::ControlStatus> control_status_;
+  hal::TripleBuffer<OpsView> ops_view_;
+  hal::TripleBuffer<OutputView> output_view_;
+  hal::TripleBuffer<HorizonView> horizon_;
   flight::FlightStatus status_;  // telemetry thread's copy
   OpsView ops_view_copy_;        // telemetry thread's copy
   hal::TimeBase time_;

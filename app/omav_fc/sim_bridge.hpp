@@ -9,7 +9,7 @@
 
 #include "app/faults/fault_plan.hpp"
 #include "app/flight/log_sample.hpp"
-#include "app/runtime/triple_buffer.hpp"
+#include "hal/triple_buffer.hpp"
 #include "hal/actuator_output.hpp"
 #include "hal/state_input.hpp"
 #include "sim_hal/plant/plant.hpp"
@@ -53,20 +53,20 @@ class SimWorld {
  private:
   class StateIn final : public hal::StateInput {
    public:
-    explicit StateIn(runtime::TripleBuffer<hal::StateMeasurement>& b) noexcept : b_(b) {}
+    explicit StateIn(hal::TripleBuffer<hal::StateMeasurement>& b) noexcept : b_(b) {}
     bool read_latest(hal::StateMeasurement& out) noexcept override;
 
    private:
-    runtime::TripleBuffer<hal::StateMeasurement>& b_;
+    hal::TripleBuffer<hal::StateMeasurement>& b_;
     bool has_{false};
   };
   class ActOut final : public hal::ActuatorOutput {
    public:
-    explicit ActOut(runtime::TripleBuffer<hal::ActuatorCommand>& b) noexcept : b_(b) {}
+    explicit ActOut(hal::TripleBuffer<hal::ActuatorCommand>& b) noexcept : b_(b) {}
     hal::OutputStatus write(const hal::ActuatorCommand& cmd) noexcept override;
 
    private:
-    runtime::TripleBuffer<hal::ActuatorCommand>& b_;
+    hal::TripleBuffer<hal::ActuatorCommand>& b_;
   };
 
   sim::Plant& plant_;
@@ -78,9 +78,9 @@ class SimWorld {
   bool released_{false};
   bool freeze_done_{false};
   std::atomic<std::int64_t> takeoff_ns_{-1};
-  runtime::TripleBuffer<hal::StateMeasurement> meas_;
-  runtime::TripleBuffer<hal::ActuatorCommand> cmd_;
-  runtime::TripleBuffer<flight::PlantTruth> truth_;
+  hal::TripleBuffer<hal::StateMeasurement> meas_;
+  hal::TripleBuffer<hal::ActuatorCommand> cmd_;
+  hal::TripleBuffer<flight::PlantTruth> truth_;
   std::atomic<std::uint64_t> steps_{0};
   std::atomic<std::uint64_t> samples_{0};
   StateIn state_in_;

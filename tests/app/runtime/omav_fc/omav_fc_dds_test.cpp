@@ -33,17 +33,13 @@
 #include "drivers/dds/output_messages.hpp"
 #include "drivers/dds/participant.hpp"
 #include "tests/drivers/dds/dds_test_env.hpp"
+#include "tests/app/runtime/omav_fc/fc_process.hpp"
 #include "tests/drivers/dds/msg_builders.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
-using nlohmann::json;
 using namespace omav;
-
-const std::string kFc = std::string(OMAV_BINARY_DIR) + "/app/omav_fc/omav_fc";
-const std::string kSim = std::string(OMAV_BINARY_DIR) + "/app/omav_sim/omav_sim";
-const std::string kConfig = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
+using namespace omav::fc_test;
 
 using Clock = std::chrono::steady_clock;
 
@@ -51,42 +47,6 @@ std::int64_t mono_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("omav_fc_dds_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::fopen(out.c_str(), "w");
-    if (!f) _exit(120);
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(122);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 int run(const std::vector<std::string>& argv, const fs::path& dir, std::string* out = nullptr) {
@@ -98,18 +58,9 @@ int run(const std::vector<std::string>& argv, const fs::path& dir, std::string* 
 
 // The shipped config with the operator socket in `dir` and the DDS node on `domain`.
 fs::path write_config(const fs::path& dir, std::uint32_t domain) {
-  std::string y = read_text(kConfig);
-  auto replace = [&](const std::string& a, const std::string& b) {
-    const auto i = y.find(a);
-    EXPECT_NE(i, std::string::npos) << a;
-    if (i != std::string::npos) y.replace(i, a.size(), b);
-  };
-  replace("socket_path: /run/omav/omav_fc.sock", "socket_path: " + (dir / "fc.sock").string());
-  replace("  enabled: false                         # start the DDS node", "  enabled: true  # start the DDS node");
-  replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain) + " ");
-  const fs::path p = dir / "omav.yaml";
-  std::ofstream(p) << y;
-  return p;
+  return config_with(dir, {{"socket_path: /run/omav/omav_fc.sock", "socket_path: " + (dir / "fc.sock").string()},
+                           {"  enabled: false                         # start the DDS node", "  enabled: true  # start the DDS node"},
+                           {"  domain_id: 0 ", "  domain_id: " + std::to_string(domain) + " "}});
 }
 
 // The ROS 2 side of the test: a participant with omav's endpoints seen from outside, and a
@@ -328,23 +279,6 @@ std::string arm(Ros2Side& ros) {
   return r;
 }
 
-json load(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << p;
-  json j;
-  if (in.good()) in >> j;
-  return j;
-}
-
-void expect_no_heap_or_locks_in_rt_threads(const json& rt) {
-  ASSERT_TRUE(rt["monitor"]["hooks_installed"].get<bool>());
-  for (const char* name : {"alloc", "nmpc", "sim"}) {
-    const json& th = rt["threads"][name];
-    EXPECT_EQ(th["heap_allocations_after_arm"].get<std::uint64_t>(), 0u) << name;
-    EXPECT_EQ(th["lock_acquisitions_after_arm"].get<std::uint64_t>(), 0u) << name;
-  }
-}
-
 // log.csv: position error RMSE over the rows in mode track within the first window_s of it.
 constexpr int kTrack = 5;
 struct Window {
@@ -542,7 +476,7 @@ TEST(OmavFcDds, FliesTheFigureEightReceivedAsMultiDofTrajectoryWithOdometryOverD
 
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
-  expect_no_heap_or_locks_in_rt_threads(rt);
+  expect_rt_threads_heap_and_lock_free(rt);
   EXPECT_EQ(rt["dds"]["state_input"], "dds");
   EXPECT_GT(rt["dds"]["mocap"]["published"].get<std::uint64_t>(), 1000u);
   EXPECT_GT(rt["dds"]["odometry"]["accepted"].get<std::uint64_t>(), 1000u);
@@ -632,7 +566,7 @@ TEST(OmavFcDds, AVanishedOdometryPublisherActsAsAStaleStateFailsafeThenDisarms) 
   ASSERT_TRUE(ros.wait_status("mode", "disarmed", 10.0)) << read_text(f.log);
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
-  expect_no_heap_or_locks_in_rt_threads(rt);
+  expect_rt_threads_heap_and_lock_free(rt);
   EXPECT_TRUE(rt["dds"]["mocap"]["vanished"].get<bool>());
   EXPECT_EQ(rt["flight_modes"]["final_cause"], "supervisor_disarm");
   EXPECT_EQ(rt["failsafe"]["nonfinite_commands_to_hal"].get<int>(), 0);

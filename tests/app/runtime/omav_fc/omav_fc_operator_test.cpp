@@ -21,52 +21,11 @@
 #include <thread>
 #include <vector>
 
+#include "tests/app/runtime/omav_fc/fc_process.hpp"
+
 namespace {
 
-namespace fs = std::filesystem;
-using nlohmann::json;
-
-const std::string kFc = std::string(OMAV_BINARY_DIR) + "/app/omav_fc/omav_fc";
-const std::string kCtl = std::string(OMAV_BINARY_DIR) + "/app/omav_ctl/omav_ctl";
-const std::string kSim = std::string(OMAV_BINARY_DIR) + "/app/omav_sim/omav_sim";
-const std::string kConfig = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("omav_fc_ops_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// fork/exec with stdout+stderr into `out`; returns the pid.
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::fopen(out.c_str(), "w");
-    if (!f) _exit(120);
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(122);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using namespace omav::fc_test;
 
 struct ProcRun {
   int exit_code{-1};
@@ -85,16 +44,7 @@ ProcRun run(const std::vector<std::string>& argv, const fs::path& dir) {
 // The shipped config with the operator socket in `dir` (nothing else changed: the flight
 // modes fly with their shipped defaults).
 fs::path write_config(const fs::path& dir) {
-  std::string y = read_text(kConfig);
-  auto replace = [&](const std::string& a, const std::string& b) {
-    const auto i = y.find(a);
-    EXPECT_NE(i, std::string::npos) << a;
-    if (i != std::string::npos) y.replace(i, a.size(), b);
-  };
-  replace("socket_path: /run/omav/omav_fc.sock", "socket_path: " + (dir / "fc.sock").string());
-  const fs::path p = dir / "omav.yaml";
-  std::ofstream(p) << y;
-  return p;
+  return config_with(dir, {{"socket_path: /run/omav/omav_fc.sock", "socket_path: " + (dir / "fc.sock").string()}});
 }
 
 struct Fc {
@@ -183,54 +133,6 @@ int stop_fc(Fc& f) {
   const int rc = wait_exit(f.pid);
   f.pid = -1;
   return rc;
-}
-
-json load(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << p;
-  json j;
-  if (in.good()) in >> j;
-  return j;
-}
-
-void expect_no_heap_or_locks_in_rt_threads(const json& rt) {
-  ASSERT_TRUE(rt["monitor"]["hooks_installed"].get<bool>());
-  for (const char* name : {"alloc", "nmpc", "sim"}) {
-    const json& th = rt["threads"][name];
-    EXPECT_EQ(th["heap_allocations_after_arm"].get<std::uint64_t>(), 0u) << name;
-    EXPECT_EQ(th["lock_acquisitions_after_arm"].get<std::uint64_t>(), 0u) << name;
-  }
-}
-
-struct LogCsv {
-  std::vector<std::string> head;
-  std::vector<std::vector<double>> rows;
-  std::size_t col(const std::string& n) const {
-    for (std::size_t i = 0; i < head.size(); ++i)
-      if (head[i] == n) return i;
-    ADD_FAILURE() << "no column " << n;
-    return 0;
-  }
-};
-LogCsv read_log(const fs::path& csv) {
-  LogCsv l;
-  std::ifstream in(csv);
-  EXPECT_TRUE(in.good()) << csv;
-  std::string line;
-  std::getline(in, line);
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) l.head.push_back(c);
-  }
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
-    if (v.size() >= l.head.size()) l.rows.push_back(std::move(v));
-  }
-  return l;
 }
 
 // flight::Mode codes (app/flight/mode_machine.hpp), as log.csv's `mode` column writes them.
@@ -328,7 +230,7 @@ TEST(OmavFcOperator, FliesArmTakeoffTrackLandCommandedThroughOmavCtlWithoutHeapO
 
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
-  expect_no_heap_or_locks_in_rt_threads(rt);
+  expect_rt_threads_heap_and_lock_free(rt);
   EXPECT_EQ(rt["arm"], "operator");
   EXPECT_EQ(rt["flight_modes"]["final_mode"], "disarmed");
   EXPECT_EQ(rt["flight_modes"]["final_cause"], "touchdown");
@@ -458,7 +360,7 @@ TEST(OmavFcOperator, KillInFlightReachesZeroRotorCommandsWithinOneAllocationPeri
 
   ASSERT_EQ(stop_fc(f), 0) << read_text(f.log);
   const json rt = load(f.out / "runtime.json");
-  expect_no_heap_or_locks_in_rt_threads(rt);
+  expect_rt_threads_heap_and_lock_free(rt);
   EXPECT_EQ(rt["flight_modes"]["final_cause"], "kill");
   EXPECT_EQ(rt["last_command"]["armed"], false);
   EXPECT_EQ(rt["last_command"]["max_rotor_speed_rad_s"].get<double>(), 0.0);

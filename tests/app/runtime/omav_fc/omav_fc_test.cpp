@@ -22,71 +22,32 @@
 #include <thread>
 #include <vector>
 
+#include "tests/app/runtime/omav_fc/fc_process.hpp"
+
 namespace {
 
-namespace fs = std::filesystem;
-using nlohmann::json;
-
-const std::string kFc = std::string(OMAV_BINARY_DIR) + "/app/omav_fc/omav_fc";
-const std::string kSim = std::string(OMAV_BINARY_DIR) + "/app/omav_sim/omav_sim";
-const std::string kConfig = std::string(OMAV_SOURCE_DIR) + "/config/omav.yaml";
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("omav_fc_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using namespace omav::fc_test;
 
 struct ProcResult {
   int exit_code{-1};
   std::string output;  // stdout + stderr
 };
 
-// fork/exec the command; optionally send a signal after delay_s; collect output.
+// fork/exec the command; optionally send a signal after signal_after_s; collect output.
 ProcResult run(const std::vector<std::string>& argv, double signal_after_s = -1.0, int sig = SIGTERM,
-        bool unprivileged = false) {
+               bool unprivileged = false) {
   const fs::path out = fs::temp_directory_path() / ("omav_fc_test_out_" + std::to_string(getpid()) + ".txt");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::fopen(out.c_str(), "w");
-    if (!f) _exit(120);
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    if (unprivileged) {
-      rlimit rl{0, 0};
-      setrlimit(RLIMIT_RTPRIO, &rl);
-      if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(121);
-    }
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(122);
-  }
+  const pid_t pid = spawn(argv, out, unprivileged);
   ProcResult r;
   if (pid < 0) return r;
   if (signal_after_s > 0.0) {
     std::this_thread::sleep_for(std::chrono::duration<double>(signal_after_s));
     kill(pid, sig);
   }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(out);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
+  r.exit_code = wait_exit(pid);
+  r.output = read_text(out);
   fs::remove(out);
   return r;
-}
-
-json load(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << p;
-  json j;
-  if (in.good()) in >> j;
-  return j;
 }
 
 ProcResult fly(const fs::path& dir, double duration_s, const std::vector<std::string>& extra = {}) {
@@ -105,38 +66,6 @@ double attitude_rmse(const json& m) {
   const json& a = m["attitude_rmse_deg"];
   return std::sqrt(std::pow(a["yaw"].get<double>(), 2) + std::pow(a["pitch"].get<double>(), 2) +
                    std::pow(a["roll"].get<double>(), 2));
-}
-
-// A log.csv (the file both omav_sim and omav_fc write): header and complete numeric rows.
-struct LogCsv {
-  std::vector<std::string> head;
-  std::vector<std::vector<double>> rows;
-  std::size_t col(const std::string& n) const {
-    for (std::size_t i = 0; i < head.size(); ++i)
-      if (head[i] == n) return i;
-    ADD_FAILURE() << "no column " << n;
-    return 0;
-  }
-};
-LogCsv read_log(const fs::path& csv) {
-  LogCsv l;
-  std::ifstream in(csv);
-  EXPECT_TRUE(in.good()) << csv;
-  std::string line;
-  std::getline(in, line);
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) l.head.push_back(c);
-  }
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(std::atof(c.c_str()));
-    if (v.size() >= l.head.size()) l.rows.push_back(std::move(v));
-  }
-  return l;
 }
 
 // Tracking errors from a log.csv, skipping samples whose time `skip` rejects.
@@ -169,17 +98,6 @@ LogErrors log_errors(const fs::path& csv, Skip skip) {
     e.att_rmse_deg = std::sqrt(sa / static_cast<double>(e.n_kept));
   }
   return e;
-}
-
-// Issue 15 item 7: every real-time thread made no heap allocation and took no lock after
-// arming (what the figure-eight flight checks, asserted for each failsafe flight too).
-void expect_rt_threads_heap_and_lock_free(const json& rt) {
-  ASSERT_TRUE(rt["monitor"]["hooks_installed"].get<bool>());
-  for (const char* name : {"alloc", "nmpc", "sim"}) {
-    const json& th = rt["threads"][name];
-    EXPECT_EQ(th["heap_allocations_after_arm"].get<std::uint64_t>(), 0u) << name;
-    EXPECT_EQ(th["lock_acquisitions_after_arm"].get<std::uint64_t>(), 0u) << name;
-  }
 }
 
 // Positive control: the hooks in the binary do see an allocation and a lock in a monitored
@@ -542,24 +460,11 @@ std::map<std::string, long> memory_after_3s(double duration_s, bool no_rt, const
                              "--out", dir.string()};
   if (no_rt) a.push_back("--no-rt");
   const fs::path out = dir / "stdout.txt";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::fopen(out.c_str(), "w");
-    if (!f) _exit(120);
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    std::vector<char*> args;
-    for (const auto& s : a) args.push_back(const_cast<char*>(s.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(122);
-  }
+  const pid_t pid = spawn(a, out);
   std::this_thread::sleep_for(std::chrono::seconds(3));
   auto m = proc_status_kb(pid);
   kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  m["exit"] = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  m["exit"] = wait_exit(pid);
   return m;
 }
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <type_traits>
 
-namespace omav::runtime {
+namespace omav::hal {
 
 template <typename T>
 class TripleBuffer {
@@ -61,6 +61,7 @@ class TripleBuffer {
  private:
   static constexpr std::uint8_t kFresh = 0x4;
   static constexpr std::uint8_t kIndexMask = 0x3;
+  static_assert(std::atomic<std::uint8_t>::is_always_lock_free, "the exchange must not lock");
   T slots_[3]{};
   std::uint8_t back_{0};                // writer's slot
   std::uint8_t front_{1};               // reader's slot
@@ -68,4 +69,4 @@ class TripleBuffer {
   std::atomic<std::uint64_t> writes_{0};
 };
 
-}  // namespace omav::runtime
+}  // namespace omav::hal

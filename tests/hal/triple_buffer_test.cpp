@@ -1,4 +1,4 @@
-#include "app/runtime/triple_buffer.hpp"
+#include "hal/triple_buffer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "tests/support/alloc_counter.hpp"
 
-namespace omav::runtime {
+namespace omav::hal {
 namespace {
 
 struct Sample {
@@ -94,4 +94,4 @@ TEST(TripleBuffer, ConcurrentWriterAndReaderNeverTearOrGoBackwards) {
 }
 
 }  // namespace
-}  // namespace omav::runtime
+}  // namespace omav::hal
