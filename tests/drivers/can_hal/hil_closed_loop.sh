@@ -125,12 +125,15 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
       chrt -f 55 timeout "$FLOOD_S" cangen vcan0 -e -L 8 -g "$FLOOD_GAP_MS" -c 5 -p 10 & G1=$!
       chrt -f 55 cangen vcan0 -e -I 10040A78 -D r -L r -g "$TARGET_GAP_MS" -c 5 -n "$TARGET_N" -p 10 & G2=$!
       wait $G1; r1=$?; wait $G2; r2=$?
-      echo "flood: random_s=$FLOOD_S random_hz=$FLOOD_HZ random_rc=$r1 targeted_n=$TARGET_N targeted_rc=$r2 bus_tx_delta=$(( $(cat $st) - tx0 )) end_at=$(cut -d' ' -f1 /proc/uptime)"
+      # The end time and the bus counter by shell built-ins: a fork+exec costs 50-100 ms in a
+      # guest on a loaded host, and the summary must not arrive after omav_fc's end.
+      read -r end_at _ < /proc/uptime; read -r tx1 < $st
+      echo "flood: random_s=$FLOOD_S random_hz=$FLOOD_HZ random_rc=$r1 targeted_n=$TARGET_N targeted_rc=$r2 bus_tx_delta=$(( tx1 - tx0 )) end_at=$end_at"
     ) > "$OUT/fault.txt" 2>&1 &
     FPID=$!
   elif [ "$MODE" = malformed ]; then
     ( wait_armed; sleep "$FAULT_AT"
-      canplayer -I "$OUT/inject.log"; echo "malformed: canplayer_rc=$? end_at=$(cut -d' ' -f1 /proc/uptime)"
+      canplayer -I "$OUT/inject.log"; rc=$?; read -r end_at _ < /proc/uptime; echo "malformed: canplayer_rc=$rc end_at=$end_at"
     ) > "$OUT/fault.txt" 2>&1 &
     FPID=$!
   fi
@@ -140,8 +143,13 @@ if [ "${HIL_CL_GUEST:-}" = 1 ]; then
   echo "fc_end_at=$(cut -d' ' -f1 /proc/uptime)" > "$OUT/fc_end.txt"
   kill "$EPID" 2>/dev/null; wait "$EPID" 2>/dev/null
   # An injector still running now (omav_fc ended early or never armed) is stopped: its
-  # missing summary line fails the checks.
-  [ -n "$FPID" ] && { kill "$FPID" 2>/dev/null; wait "$FPID"; }
+  # missing summary line fails the checks. One that has just ended gets up to 5 s to write its
+  # summary (under host load the guest's shell is slow; its end_at says when it really ended,
+  # and the checks compare that with omav_fc's end).
+  if [ -n "$FPID" ]; then
+    i=0; while kill -0 "$FPID" 2>/dev/null && [ ! -s "$OUT/fault.txt" ] && [ ! -s "$OUT/flap.txt" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+    kill "$FPID" 2>/dev/null; wait "$FPID"
+  fi
   echo "omav_fc exit $FRC"
   exit $FRC
 fi
