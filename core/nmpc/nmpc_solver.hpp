@@ -85,8 +85,12 @@ class NmpcSolver final : public NmpcSolverBase {
   static_assert(NG == 0 || NG == kEnvelopeRows, "general rows: none or the envelope's");
   using Qp = qp::OcpQp<kNx, kNu, N, NG>;
   using QpSolution = qp::OcpQpSolution<kNx, kNu, N, NG>;
-  // f, τ rows of A are [I 0] (ḟ = u_f); the envelope rows see only the wrench (6 columns).
-  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG, 6>;
+  // f, τ rows of A are [I 0] and of B [Δt·I] (ḟ = u_f, τ̇ = u_τ: kIntegratorInputs); the
+  // input cost is diagonal with no cross term (kDiagonalR, kZeroS, see linearise()); the
+  // envelope rows see only the wrench (6 columns). The solver relies on all of it: its solve() and
+  // prepare() assert it in debug builds, NmpcSolver.QpsHaveTheStructureTheirSolverIsHintedWith tests it.
+  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG, 6,
+                                  qp::kIntegratorInputs | qp::kZeroS | qp::kDiagonalR>;
 
   /// Start-up: solves the CARE for the terminal weight (allocates). Check terminal().ok.
   NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb);

@@ -8,6 +8,14 @@
 //    Hessian D = λ_l/s_l + λ_u/s_u on each stage; the remaining equality-constrained LQ
 //    problem is solved by a backward Riccati recursion (factorisation once per iteration,
 //    reused by predictor and corrector) and a forward substitution, O(N·(NX+NU)³);
+//  * the recursion is arranged for few flops (issue 14 item 1): with C_k = [B_k A_k] and
+//    P = P_{k+1}, one product W = P·C_k and one lower-triangle product G = H_k + C_kᵀW
+//    (= [R̃ S̃ᵀ; S̃ Q̃] of Frison & Diehl's Riccati recursion) give all three blocks; the
+//    Cholesky factor L of R̃ and V = S̃ᵀL⁻ᵀ are one panel factorisation of G's first NU
+//    columns, and P_k = Q̃ − V·Vᵀ is a symmetric rank-NU downdate (lower triangle). K = −L⁻ᵀVᵀ
+//    is never formed: the substitutions apply L and V. C_kᵀ is copied once per solve (it does
+//    not depend on the barrier), so that every product is a register-blocked fixed-size
+//    kernel (fixed_kernels.hpp) over contiguous columns;
 //  * x_0 is fixed and eliminated (dx_0 = 0);
 //  * NG general rows per stage, d_lb ≤ D_k z_k ≤ d_ub with D_k = [Du_k Dx_k] on z_k = [u_k; x_k]
 //    (template parameter, default 0): their slacks and multipliers are eliminated the same
@@ -15,10 +23,11 @@
 //    D_kᵀ(...) to the modified gradient. With NG = 0 all of it is `if constexpr`'d away: the
 //    box-only solver is compiled exactly as before.
 // Everything is fixed-size: the solver object holds all workspace, solve() never allocates.
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cassert>
 #include <cmath>
 
+#include "core/qp/fixed_kernels.hpp"
 #include "core/qp/ocp_qp.hpp"
 
 namespace omav::qp {
@@ -29,6 +38,19 @@ enum class WarmStart : std::uint8_t {
   kPrepared,    // continue from prepare(): initialisation and first factorisation done
 };
 
+/// Structure hints (bit flags, template parameter `Hints` of RiccatiIpm). Each is a promise
+/// about every QP passed to the solver, which then skips work that the structure makes zero;
+/// satisfies_structure(qp) checks it (and solve()/prepare() assert it in debug builds). The
+/// hint-free solver (Hints = 0) gives the same iterates to rounding (tests/core/qp).
+enum QpStructure : unsigned {
+  kNoStructure = 0,
+  /// The first NI rows of every B_k are [diag(β_k) 0] (NI ≤ NU): the integrator states are
+  /// driven each by one input, x_{k+1,j} = x_{k,j} + β_{k,j} u_{k,j} + b_{k,j} together with NI.
+  kIntegratorInputs = 1u,
+  kZeroS = 2u,       ///< every S_k is zero (no cross term of input and state in the cost)
+  kDiagonalR = 4u,   ///< every R_k is diagonal
+};
+
 /// NI (optional structure hint): the first NI rows of every A_k are [I 0] (states that are
 /// pure integrators of the input, such as the NMPC's wrench states); the Riccati products with
 /// A then skip them (≈20 % fewer flops for the NMPC). The solver relies on it: pass 0 unless
@@ -36,12 +58,19 @@ enum class WarmStart : std::uint8_t {
 /// NG: general rows per stage (ocp_qp.hpp). NGX (structure hint): every Dx_k is zero beyond
 /// its first NGX columns (the NMPC's envelope rows see only the wrench, 6 of 19 states); the
 /// barrier products Dxᵀ Σ Dx then touch only that block. The solver relies on it as on NI.
-template <int NX, int NU, int N, int NI = 0, int NG = 0, int NGX = NX>
+/// Hints: QpStructure flags (above).
+template <int NX, int NU, int N, int NI = 0, int NG = 0, int NGX = NX, unsigned Hints = 0>
 class RiccatiIpm {
  public:
   static_assert(NI >= 0 && NI < NX, "NI leading integrator rows must leave a dense block");
   static_assert(NG >= 0, "NG general rows per stage");
   static_assert(NGX > 0 && NGX <= NX, "NGX leading state columns of Dx");
+  static_assert((Hints & ~7u) == 0, "unknown QpStructure flag");
+  static_assert((Hints & kIntegratorInputs) == 0 || (NI > 0 && NI <= NU),
+                "kIntegratorInputs needs 0 < NI <= NU integrator rows");
+  static constexpr bool kBInt = (Hints & kIntegratorInputs) != 0;
+  static constexpr bool kS0 = (Hints & kZeroS) != 0;
+  static constexpr bool kRDiag = (Hints & kDiagonalR) != 0;
   static constexpr int NZ = NX + NU;
   static constexpr int NR = NX - NI;  // rows of A that are dense
   using Qp = OcpQp<NX, NU, N, NG>;
@@ -71,7 +100,9 @@ class RiccatiIpm {
     double t_last = t_start, t_iter_max = 0.0;
     const bool pre = ws == WarmStart::kPrepared && prepared_;
     prepared_ = false;
+    assert(satisfies_structure(qp) && "QP violates the solver's structure hints");
     if (!pre) {
+      cache_dynamics(qp);
       init_bounds(qp);
       initialise(qp, sol, ws != WarmStart::kCold && sol.valid);
     }
@@ -166,9 +197,38 @@ class RiccatiIpm {
   /// factorisation — x_0 only enters the right-hand side). Call solve(qp, sol, kPrepared)
   /// next, after changing nothing but qp.x0. Real-time safe (noexcept, no allocation).
   void prepare(const Qp& qp, Solution& sol) noexcept {
+    assert(satisfies_structure(qp) && "QP violates the solver's structure hints");
+    cache_dynamics(qp);
     init_bounds(qp);
     initialise(qp, sol, sol.valid);
     prepared_ = factorise(qp, sol);
+  }
+
+  /// Whether `qp` has every structure that the template parameters promise (NI integrator
+  /// rows of A, NGX leading columns of Dx, the QpStructure Hints), exactly (zeros are zeros).
+  /// The solver relies on them without looking; solve() and prepare() assert this in debug
+  /// builds. Not real-time (O(N·NX²)); for tests and start-up checks.
+  static bool satisfies_structure(const Qp& qp) noexcept {
+    for (int k = 0; k < N; ++k) {
+      const auto i = idx(k);
+      for (int r = 0; r < NI; ++r) {
+        for (int c = 0; c < NX; ++c)
+          if (qp.A[i](r, c) != (r == c ? 1.0 : 0.0)) return false;
+        if constexpr (kBInt)
+          for (int c = 0; c < NU; ++c)
+            if (c != r && qp.B[i](r, c) != 0.0) return false;
+      }
+      if constexpr (kS0)
+        if (!(qp.S[i].array() == 0.0).all()) return false;
+      if constexpr (kRDiag)
+        for (int r = 0; r < NU; ++r)
+          for (int c = 0; c < NU; ++c)
+            if (r != c && qp.R[i](r, c) != 0.0) return false;
+    }
+    if constexpr (NG > 0 && NGX < NX)
+      for (int k = 0; k <= N; ++k)
+        if (!(qp.Dx[idx(k)].template rightCols<NX - NGX>().array() == 0.0).all()) return false;
+    return true;
   }
 
  private:
@@ -297,23 +357,81 @@ class RiccatiIpm {
     }
   }
 
+  // C_kᵀ = [B_k A_k]ᵀ (NZ × NX) for every stage: constant over a solve (it does not depend on
+  // the barrier), copied once so that the kernels read the rows of C as contiguous columns.
+  void cache_dynamics(const Qp& qp) noexcept {
+    for (int k = 0; k < N; ++k) {
+      const auto i = idx(k);
+      Ct_[i].template topRows<NU>() = qp.B[i].transpose();
+      Ct_[i].template bottomRows<NX>() = qp.A[i].transpose();
+    }
+  }
+
+  // out[0, NC) += (C_kᵀ v)[0, NC): NC = NZ gives [B_kᵀv; A_kᵀv], NC = NU gives B_kᵀv alone.
+  // Rows NI.. of C are dense; its first NI rows are [B_top I 0] (B_top = [diag(β) 0] with
+  // kIntegratorInputs).
+  template <int NC>
+  void ct_times(int k, const VecX& v, double* out) const noexcept {
+    const double* ct = Ct_[idx(k)].data();
+    kern::gemv<NC, NR>(out, ct + NI * NZ, NZ, v.data() + NI);
+    if constexpr (NI > 0) {
+      if constexpr (kBInt) {
+        for (int j = 0; j < NI; ++j) out[j] += ct[j + j * NZ] * v(j);
+      } else {
+        kern::gemv<NU, NI>(out, ct, NZ, v.data());
+      }
+      if constexpr (NC > NU)
+        for (int j = 0; j < NI; ++j) out[NU + j] += v(j);
+    }
+  }
+
+  // out += A_k x.
+  void a_times(const Qp& qp, int k, const VecX& x, VecX& out) const noexcept {
+    kern::gemv<NR, NX>(out.data() + NI, qp.A[idx(k)].data() + NI, NX, x.data());
+    if constexpr (NI > 0) out.template head<NI>() += x.template head<NI>();
+  }
+
+  // out += B_k u.
+  void b_times(const Qp& qp, int k, const VecU& u, VecX& out) const noexcept {
+    const double* b = qp.B[idx(k)].data();
+    if constexpr (kBInt) {
+      kern::gemv<NR, NU>(out.data() + NI, b + NI, NX, u.data());
+      for (int j = 0; j < NI; ++j) out(j) += b[j + j * NX] * u(j);
+    } else {
+      kern::gemv<NX, NU>(out.data(), b, NX, u.data());
+    }
+  }
+
   // KKT residuals of the current iterate; returns μ = mean s·λ.
   double residuals(const Qp& qp, const Solution& sol, QpInfo& info) noexcept {
     double rs = 0.0, re = 0.0, comp = 0.0, cmax = 0.0;
     for (int k = 0; k <= N; ++k) {
       const auto i = idx(k);
       VecZ g;
+      VecZ cpi = VecZ::Zero();  // C_kᵀ π_k = [B_kᵀ π_k; A_kᵀ π_k]
+      if (k == 0) ct_times<NU>(k, sol.pi[i], cpi.data());
+      else if (k < N) ct_times<NZ>(k, sol.pi[i], cpi.data());
       if (k < N) {
-        g.template head<NU>() = qp.R[i] * sol.u[i] + qp.S[i] * sol.x[i] + qp.r[i] +
-                                qp.B[i].transpose() * sol.pi[i];
-        dyn_[i] = qp.A[i] * sol.x[i] + qp.B[i] * sol.u[i] + qp.b[i] - sol.x[i + 1];
-        re = std::fmax(re, dyn_[i].template lpNorm<Eigen::Infinity>());
+        VecU gu = qp.r[i] + cpi.template head<NU>();
+        if constexpr (kRDiag) gu += qp.R[i].diagonal().cwiseProduct(sol.u[i]);
+        else kern::gemv<NU, NU>(gu.data(), qp.R[i].data(), NU, sol.u[i].data());
+        if constexpr (!kS0) kern::gemv<NU, NX>(gu.data(), qp.S[i].data(), NU, sol.x[i].data());
+        g.template head<NU>() = gu;
+        VecX d = qp.b[i] - sol.x[i + 1];
+        a_times(qp, k, sol.x[i], d);
+        b_times(qp, k, sol.u[i], d);
+        dyn_[i] = d;
+        re = std::fmax(re, d.template lpNorm<Eigen::Infinity>());
       } else {
         g.template head<NU>().setZero();
       }
       if (k > 0) {
-        VecX gx = qp.Q[i] * sol.x[i] + qp.q[i] - sol.pi[i - 1];
-        if (k < N) gx.noalias() += qp.S[i].transpose() * sol.u[i] + qp.A[i].transpose() * sol.pi[i];
+        VecX gx = qp.q[i] - sol.pi[i - 1];
+        kern::gemv<NX, NX>(gx.data(), qp.Q[i].data(), NX, sol.x[i].data());
+        if (k < N) {
+          gx += cpi.template tail<NX>();
+          if constexpr (!kS0) gx.noalias() += qp.S[i].transpose() * sol.u[i];
+        }
         g.template tail<NX>() = gx;
       } else {
         g.template tail<NX>().setZero();
@@ -368,42 +486,107 @@ class RiccatiIpm {
     if constexpr (NG > 0)
       P_[idx(N)].template topLeftCorner<NGX, NGX>().noalias() +=
           qp.Dx[idx(N)].template leftCols<NGX>().transpose() * SDx_[idx(N)];
-    for (int k = N - 1; k >= 0; --k) {
-      const auto i = idx(k);
-      const MatXX& Pn = P_[i + 1];
-      PB_.noalias() = Pn * qp.B[i];
-      MatUU Rb = qp.R[i];
-      Rb.noalias() += qp.B[i].transpose() * PB_;
-      Rb.diagonal() += D_[i].template head<NU>();
-      if constexpr (NG > 0) Rb.noalias() += qp.Du[i].transpose() * SDu_[i];  // Duᵀ Σ Du
-      chol_[i].compute(Rb);
-      if (chol_[i].info() != Eigen::Success) return false;
-      if (k == 0) break;  // dx_0 = 0: stage 0 needs only the input block
-      const auto Ab = qp.A[i].template bottomRows<NR>();
-      // PA = P A with A = [I 0; A_b]: PA = P_(:,b) A_b + [P_(:,top) 0].
-      PA_.noalias() = Pn.template rightCols<NR>() * Ab;
-      if constexpr (NI > 0) PA_.template leftCols<NI>() += Pn.template leftCols<NI>();
-      MatUX Sb = qp.S[i];
-      Sb.noalias() += qp.B[i].transpose() * PA_;
-      if constexpr (NG > 0)
-        Sb.template leftCols<NGX>().noalias() += qp.Du[i].transpose() * SDx_[i];  // Duᵀ Σ Dx
-      K_[i] = -chol_[i].solve(Sb);
-      MatXX& P = P_[i];
-      P = qp.Q[i];
-      if constexpr (NG > 0)
-        P.template topLeftCorner<NGX, NGX>().noalias() +=
-            qp.Dx[i].template leftCols<NGX>().transpose() * SDx_[i];  // Dxᵀ Σ Dx
-      P.noalias() += Ab.transpose() * PA_.template bottomRows<NR>();  // Aᵀ(PA)
-      if constexpr (NI > 0) P.template topRows<NI>() += PA_.template topRows<NI>();
-      P.noalias() += Sb.transpose() * K_[i];
-      P.diagonal() += D_[i].template tail<NX>();
-      P = 0.5 * (P + P.transpose()).eval();
+    for (int k = N - 1; k > 0; --k)
+      if (!riccati_stage<false>(qp, k)) return false;
+    return riccati_stage<true>(qp, 0);  // dx_0 = 0: stage 0 needs only the input block
+  }
+
+  // One step of the recursion, P_{k+1} → (L_k, V_k, P_k). kFirst (k = 0): L_0 only.
+  template <bool kFirst>
+  bool riccati_stage(const Qp& qp, int k) noexcept {
+    constexpr int NC = kFirst ? NU : NZ;  // columns of C_k = [B_k A_k] that are needed
+    const auto i = idx(k);
+    const MatXX& Pn = P_[i + 1];
+    const double* ct = Ct_[i].data();  // ct[j + l·NZ] = C(l, j)
+    double* w = W_.data();
+    double* g = G_.data();
+    // W = P_{k+1} C: rows NI.. of C are dense, its first NI rows are [B_top I 0].
+    W_.template leftCols<NC>().setZero();
+    kern::gemm<NX, NC, NR>(w, NX, Pn.data() + NI * NX, NX, ct + NI * NZ, NZ, 1);
+    if constexpr (NI > 0) {
+      if constexpr (kBInt) {
+        for (int j = 0; j < NI; ++j) W_.col(j) += ct[j + j * NZ] * Pn.col(j);
+      } else {
+        kern::gemm<NX, NU, NI>(w, NX, Pn.data(), NX, ct, NZ, 1);
+      }
+      if constexpr (!kFirst) W_.template middleCols<NI>(NU) += Pn.template leftCols<NI>();
     }
+    // G = [R S; Sᵀ Q] + diag(D) (+ Dᵀ Σ D of the general rows) + Cᵀ W, lower triangle.
+    G_.template topLeftCorner<NU, NU>() = qp.R[i];
+    G_.diagonal().template head<NU>() += D_[i].template head<NU>();
+    if constexpr (!kFirst) {
+      if constexpr (kS0) G_.template block<NX, NU>(NU, 0).setZero();
+      else G_.template block<NX, NU>(NU, 0) = qp.S[i].transpose();
+      G_.template bottomRightCorner<NX, NX>() = qp.Q[i];
+      G_.diagonal().template tail<NX>() += D_[i].template tail<NX>();
+    }
+    if constexpr (NG > 0) {
+      G_.template topLeftCorner<NU, NU>().noalias() += qp.Du[i].transpose() * SDu_[i];
+      if constexpr (!kFirst) {
+        const auto Dx = qp.Dx[i].template leftCols<NGX>();
+        G_.template block<NGX, NU>(NU, 0).noalias() += Dx.transpose() * SDu_[i];
+        G_.template block<NGX, NGX>(NU, NU).noalias() += Dx.transpose() * SDx_[i];
+      }
+    }
+    kern::gemm<NC, NC, NR, true>(g, NZ, ct + NI * NZ, NZ, w + NI, 1, NX);
+    if constexpr (NI > 0) {
+      if constexpr (kBInt) {
+        for (int j = 0; j < NI; ++j) {
+          const double beta = ct[j + j * NZ];
+          for (int c = 0; c <= j; ++c) G_(j, c) += beta * W_(j, c);
+        }
+      } else {
+        kern::gemm<NU, NU, NI, true>(g, NZ, ct, NZ, w, 1, NX);
+      }
+      if constexpr (!kFirst)
+        for (int j = 0; j < NI; ++j)
+          for (int c = 0; c <= NU + j; ++c) G_(NU + j, c) += W_(j, c);
+    }
+    // Panel Cholesky of G's first NU columns: L (rows 0..NU) and V = S̃ᵀ L⁻ᵀ (rows NU..).
+    for (int j = 0; j < NU; ++j) {
+      double* gj = g + j * NZ;
+      for (int l = 0; l < j; ++l) {
+        const double* gl = g + l * NZ;
+        const double f = gl[j];
+        for (int r = j; r < NC; ++r) gj[r] -= f * gl[r];
+      }
+      const double d = gj[j];
+      if (!(d > 0.0)) return false;  // not positive definite (or NaN)
+      const double s = std::sqrt(d);
+      gj[j] = s;
+      const double inv = 1.0 / s;
+      for (int r = j + 1; r < NC; ++r) gj[r] *= inv;
+    }
+    L_[i] = G_.template topLeftCorner<NU, NU>().template triangularView<Eigen::Lower>();
+    if constexpr (kFirst) return true;
+    V_[i] = G_.template block<NX, NU>(NU, 0);
+    Vt_[i] = V_[i].transpose();
+    // P_k = Q̃ − V Vᵀ (lower triangle), then mirrored.
+    kern::gemm<NX, NX, NU, true, true>(g + NU + NU * NZ, NZ, g + NU, NZ, g + NU, NZ, 1);
+    P_[i] = G_.template bottomRightCorner<NX, NX>().template selfadjointView<Eigen::Lower>();
     return true;
   }
 
+  // y = L⁻¹ r and y = L⁻ᵀ r for the lower-triangular factor L of R̃.
+  static VecU lower_solve(const MatUU& L, VecU r) noexcept {
+    for (int j = 0; j < NU; ++j) {
+      r(j) /= L(j, j);
+      for (int q = j + 1; q < NU; ++q) r(q) -= L(q, j) * r(j);
+    }
+    return r;
+  }
+  static VecU lower_transpose_solve(const MatUU& L, VecU r) noexcept {
+    for (int j = NU - 1; j >= 0; --j) {
+      for (int q = j + 1; q < NU; ++q) r(j) -= L(q, j) * r(q);
+      r(j) /= L(j, j);
+    }
+    return r;
+  }
+
   // Solve the Newton system for the current rc_l_/rc_u_ (complementarity right-hand sides)
-  // with the factorisation from factorise(); fills dx/du/dpi and ds/dλ.
+  // with the factorisation from factorise(); fills dx/du/dpi and ds/dλ. With K = −L⁻ᵀVᵀ:
+  // kff = −L⁻ᵀy, y = L⁻¹(g̃_u + Bᵀt); p_k = g̃_x + Aᵀt + Kᵀ(...) = g̃_x + Aᵀt − V y;
+  // du_k = kff + K dx_k = −L⁻ᵀ(y + Vᵀdx_k).
   void newton_direction(const Qp& qp, const Solution& sol) noexcept {
     // Modified gradient g̃ = r_g + (r_cl + λ_l r_l)/s_l − (r_cu + λ_u r_u)/s_u.
     for (int k = 0; k <= N; ++k) {
@@ -422,27 +605,31 @@ class RiccatiIpm {
     for (int k = N - 1; k >= 0; --k) {
       const auto i = idx(k);
       VecX t = p_[i + 1];
-      t.noalias() += P_[i + 1] * dyn_[i];
-      VecU ru = gt_[i].template head<NU>();
-      ru.noalias() += qp.B[i].transpose() * t;
-      kff_[i] = -chol_[i].solve(ru);
-      if (k == 0) break;
-      VecX p = gt_[i].template tail<NX>();
-      p.noalias() += qp.A[i].transpose() * t;
-      p.noalias() += K_[i].transpose() * ru;
+      kern::gemv<NX, NX>(t.data(), P_[i + 1].data(), NX, dyn_[i].data());
+      VecZ ctt = gt_[i];  // g̃ + C_kᵀ t
+      if (k == 0) {
+        ct_times<NU>(k, t, ctt.data());
+        y_[i] = lower_solve(L_[i], ctt.template head<NU>());
+        break;
+      }
+      ct_times<NZ>(k, t, ctt.data());
+      y_[i] = lower_solve(L_[i], ctt.template head<NU>());
+      VecX p = ctt.template tail<NX>();
+      kern::gemv<NX, NU, true>(p.data(), V_[i].data(), NX, y_[i].data());
       p_[i] = p;
     }
     dx_[0].setZero();
     for (int k = 0; k < N; ++k) {
       const auto i = idx(k);
-      du_[i] = kff_[i];
-      if (k > 0) du_[i].noalias() += K_[i] * dx_[i];
+      VecU v = y_[i];
+      if (k > 0) kern::gemv<NU, NX>(v.data(), Vt_[i].data(), NU, dx_[i].data());
+      du_[i] = -lower_transpose_solve(L_[i], v);
       VecX xn = dyn_[i];
-      xn.noalias() += qp.A[i] * dx_[i];
-      xn.noalias() += qp.B[i] * du_[i];
+      if (k > 0) a_times(qp, k, dx_[i], xn);
+      b_times(qp, k, du_[i], xn);
       dx_[i + 1] = xn;
       dpi_[i] = p_[i + 1];
-      dpi_[i].noalias() += P_[i + 1] * dx_[i + 1];
+      kern::gemv<NX, NX>(dpi_[i].data(), P_[i + 1].data(), NX, dx_[i + 1].data());
     }
     for (int k = 0; k <= N; ++k) {
       const auto i = idx(k);
@@ -533,14 +720,17 @@ class RiccatiIpm {
   // Residuals.
   StageArray<VecZ, N + 1> rg_, rl_, ru_, rc_l_, rc_u_, gt_, D_;
   StageArray<VecX, N> dyn_;
-  // Riccati factorisation.
+  // Riccati factorisation: C_kᵀ (per solve), P_k, the factor L_k of R̃_k, V_k = S̃_kᵀL_k⁻ᵀ
+  // (and its transpose), scratch W = P_{k+1}C_k and G = H_k + C_kᵀW; p_k and y_k = L_k⁻¹(...).
+  StageArray<Eigen::Matrix<double, NZ, NX>, N> Ct_;
   StageArray<MatXX, N + 1> P_;
-  StageArray<MatUX, N> K_;
-  StageArray<Eigen::LLT<MatUU>, N> chol_;
-  MatXX PA_;
-  MatXU PB_;
+  StageArray<MatUU, N> L_;
+  StageArray<MatXU, N> V_;
+  StageArray<MatUX, N> Vt_;
+  Eigen::Matrix<double, NX, NZ> W_;
+  Eigen::Matrix<double, NZ, NZ> G_;
   StageArray<VecX, N + 1> p_;
-  StageArray<VecU, N> kff_;
+  StageArray<VecU, N> y_;
   // Search direction.
   StageArray<VecX, N + 1> dx_;
   StageArray<VecU, N> du_;

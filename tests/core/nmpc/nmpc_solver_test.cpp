@@ -278,6 +278,34 @@ TEST(NmpcSolver, PrepareAndFeedbackDoNotTouchTheHeap) {
   EXPECT_EQ(g.count(), 0u);
 }
 
+TEST(NmpcSolver, QpsHaveTheStructureTheirSolverIsHintedWith) {
+  // The QP solver skips what its structure hints declare zero (integrator rows of A and B,
+  // S = 0, diagonal R, envelope rows on the wrench only): every QP the NMPC builds must have
+  // that structure exactly, with the bounds active and inactive, with and without envelope.
+  const RigidBodyParams rb = body();
+  NmpcParams p = params();
+  p.fdot_max_B_N_s = Vec3::Constant(8.0);  // active on the figure eight
+  const HarmonicReference ref = figure_eight();
+  auto s = std::make_unique<NmpcSolver<20>>(p, rb);
+  auto e = std::make_unique<NmpcSolver<20, kEnvelopeRows>>(p, rb);
+  VecX x0 = state_at(ref.evaluate(3.0), rb);
+  s->reset(3.0, x0, ref);
+  e->reset(3.0, x0, ref);
+  int not_ok = 0;
+  for (int i = 0; i < 40; ++i) {
+    const double t = 3.0 + 0.05 * i;
+    EXPECT_TRUE(NmpcSolver<20>::QpSolver::satisfies_structure(s->qp())) << "tick " << i;
+    EXPECT_TRUE((NmpcSolver<20, kEnvelopeRows>::QpSolver::satisfies_structure(e->qp()))) << i;
+    not_ok += s->feedback(x0).status != NmpcStatus::kOk;
+    e->feedback(x0);
+    EXPECT_TRUE(NmpcSolver<20>::QpSolver::satisfies_structure(s->qp())) << "tick " << i;
+    s->prepare(t + 0.05, ref);
+    e->prepare(t + 0.05, ref);
+    x0 = s->x(0);
+  }
+  EXPECT_EQ(not_ok, 0);
+}
+
 // Closed loop on the rigid-body plant (no actuator dynamics): the applied wrench is the
 // controller's trajectory evaluated at the plant's 1 kHz steps.
 struct LoopResult {
