@@ -24,6 +24,13 @@ option(OMAV_STATIC_LIBSTDCXX "Link libstdc++/libgcc statically (onboard deployme
 # the generic baseline (x86-64: SSE2; aarch64: armv8-a NEON). Binaries of this build run only on
 # CPUs with the build machine's instruction set.
 option(OMAV_NATIVE "Build with -march=native (tuned for the build machine)" OFF)
+# A named SIMD level instead (issue 14 item 1), portable to every CPU of that level, e.g.
+# x86-64-v3 (AVX2 + FMA: Haswell, Zen and later), x86-64-v4 (AVX-512), armv8.2-a: passed as
+# -march=OMAV_MARCH to every target. Empty (the default): the generic baseline above. The
+# QP kernels (core/qp/fixed_kernels.hpp) take their packet width from it. Measured on the dev
+# VM (docs/nmpc-measurements.md): x86-64-v3 gives the fastest Riccati factorisation there, faster
+# than -march=native, whose -mtune=znver3 schedules the FMA accumulations worse.
+set(OMAV_MARCH "" CACHE STRING "Build with -march=OMAV_MARCH (e.g. x86-64-v3); empty: baseline")
 # ROS 2 on the wire (issue 13): drivers/dds with Eclipse Cyclone DDS 0.10 (Debian 12:
 # cyclonedds-dev, cyclonedds-tools; tools/omav installs them). The aarch64 cross presets turn
 # it off (no arm64 Cyclone in their sysroot).
@@ -41,6 +48,8 @@ if(OMAV_SANITIZE)
 endif()
 if(OMAV_NATIVE)
   add_compile_options(-march=native)
+elseif(OMAV_MARCH)
+  add_compile_options(-march=${OMAV_MARCH})
 endif()
 if(OMAV_STATIC_LIBSTDCXX)
   add_link_options(-static-libstdc++ -static-libgcc)

@@ -14,7 +14,8 @@ function(omav_strict_warnings target)
   # vector that Eigen guards by size) inside avx512fintrin.h, through Eigen's packet math
   # (seen in allocator.cpp, disturbance_ekf.cpp and the QP tests). Only those two diagnostics,
   # only in that build, stay warnings instead of errors; -Werror holds for everything else.
-  if(OMAV_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # OMAV_MARCH=x86-64-v4 (AVX-512) gets the same treatment.
+  if((OMAV_NATIVE OR OMAV_MARCH MATCHES "v4|avx512") AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized
                                              -Wno-error=array-bounds)
   endif()

@@ -93,6 +93,41 @@ inline void column_block(int i0, double* c, int ldc, const double* a, int lda, c
   if constexpr (kTail > 0)
     if (i < M) micro_scalar<kTail, NC, K, kSub>(c + i, ldc, a + i, lda, b, brs, bcs);
 }
+// One column (matrix-vector products): c[r] ±= Σ_l a[r + l·lda]·b[l·brs] for the rows r in
+// [R0, M), all of them held in registers over the whole sum (≤ 13 packets for the sizes here: ≤ 26 rows with SSE2/
+// NEON, 52 with AVX), so that per term only b is broadcast once and every row packet costs one
+// load and one multiply-add (an FMA with AVX2). M − R0 not a multiple of the packet: the last
+// rows are summed as scalars. (For products with several columns the blocks above are
+// faster in time, though not in instructions: with 4-6 packets per column the accumulation is
+// latency-bound, measured.)
+template <int R0, int M, int K, bool kSub>
+inline void column(double* c, const double* a, int lda, const double* b, int brs) noexcept {
+  using Eigen::internal::padd;
+  using Eigen::internal::pmadd;
+  using Eigen::internal::ploadu;
+  using Eigen::internal::pset1;
+  using Eigen::internal::pstoreu;
+  using Eigen::internal::psub;
+  constexpr int NP = (M - R0) / kP;
+  constexpr int NT = (M - R0) - NP * kP;
+  Packet acc[uz(NP > 0 ? NP : 1)];
+  double tacc[uz(NT > 0 ? NT : 1)] = {};
+  for (int p = 0; p < NP; ++p) acc[p] = pset1<Packet>(0.0);
+  for (int l = 0; l < K; ++l) {
+    const double bl = b[l * brs];
+    const Packet bv = pset1<Packet>(bl);
+    const double* al = a + l * lda + R0;
+    for (int p = 0; p < NP; ++p) acc[p] = pmadd(ploadu<Packet>(al + p * kP), bv, acc[p]);
+    for (int t = 0; t < NT; ++t) tacc[t] += al[NP * kP + t] * bl;
+  }
+  double* cr = c + R0;
+  for (int p = 0; p < NP; ++p) {
+    const Packet cv = ploadu<Packet>(cr + p * kP);
+    pstoreu(cr + p * kP, kSub ? psub(cv, acc[p]) : padd(cv, acc[p]));
+  }
+  for (int t = 0; t < NT; ++t) cr[NP * kP + t] += kSub ? -tacc[t] : tacc[t];
+}
+
 }  // namespace detail
 
 /// C ±= A·B for column-major C (M×N, leading dimension ldc) and A (M×K, lda); element (l, j)
@@ -124,7 +159,7 @@ inline void gemm(double* c, int ldc, const double* a, int lda, const double* b, 
 /// y ±= A·x (A column-major M×K, lda; x with stride incx).
 template <int M, int K, bool kSub = false>
 inline void gemv(double* y, const double* a, int lda, const double* x, int incx = 1) noexcept {
-  gemm<M, 1, K, false, kSub>(y, M, a, lda, x, incx, 0);
+  detail::column<0, M, K, kSub>(y, a, lda, x, incx);
 }
 
 }  // namespace omav::qp::kern
