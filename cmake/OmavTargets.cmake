@@ -14,8 +14,10 @@ function(omav_strict_warnings target)
   # vector that Eigen guards by size) inside avx512fintrin.h, through Eigen's packet math
   # (seen in allocator.cpp, disturbance_ekf.cpp and the QP tests). Only those two diagnostics,
   # only in that build, stay warnings instead of errors; -Werror holds for everything else.
-  # OMAV_MARCH=x86-64-v4 (AVX-512) gets the same treatment.
-  if((OMAV_NATIVE OR OMAV_MARCH MATCHES "v4|avx512") AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # OMAV_MARCH gets the same treatment: with x86-64-v3 (AVX2) GCC 12 raises the same false
+  # -Warray-bounds (a 256-bit load of a 2- or 3-vector that Eigen guards by size) in the QP
+  # tests.
+  if((OMAV_NATIVE OR OMAV_MARCH) AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized
                                              -Wno-error=array-bounds)
   endif()

@@ -5,6 +5,8 @@
 //     MODE factorise: REPS × prepare() (warm initialisation + one Riccati factorisation)
 //     MODE solve:     REPS × a cold solve (prints the iteration count)
 //     MODE none:      set-up only (subtract it: (count(REPS) − count(0)) / REPS)
+//     MODE time:      REPS × each of the two, timed natively: thread-CPU p50 / p90 (µs) of one
+//                     factorisation and of one cold solve divided by its iterations
 //
 // on a QP of the NMPC's size and structure (NX = 19, NU = 6, N = 20; the first 6 rows of A are
 // [I 0] and of B [Δt·I 0]; diagonal R, S = 0; boxes on u and on the 6 integrator states,
@@ -14,7 +16,10 @@
 //
 //   g++ -O3 -DNDEBUG -std=c++17 -I<tree> -I/usr/include/eigen3 tests/bench/qp_instr_driver.cpp -o d
 //   valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.out ./d factorise 20
+#include <algorithm>
 #include <cstdio>
+#include <ctime>
+#include <vector>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -77,6 +82,18 @@ void make_qp(Qp& qp, unsigned seed) {
   }
 }
 
+double thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
+}
+
+void print_percentiles(const char* what, std::vector<double>& v) {
+  std::sort(v.begin(), v.end());
+  const auto at = [&v](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+  std::printf("%s thread-CPU p50 %.1f us, p90 %.1f us (%zu runs)\n", what, at(0.5), at(0.9), v.size());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,6 +114,20 @@ int main(int argc, char** argv) {
       solver->prepare(*qp, *sol);
       sum += sol->s_lb[1](0);
     }
+  } else if (std::strcmp(argv[1], "time") == 0) {
+    std::vector<double> tf, ti;
+    for (int r = 0; r < reps; ++r) {
+      const double t0 = thread_cpu_us();
+      solver->prepare(*qp, *sol);
+      const double t1 = thread_cpu_us();
+      const QpInfo info = solver->solve(*qp, *sol, WarmStart::kCold);
+      const double t2 = thread_cpu_us();
+      tf.push_back(t1 - t0);
+      ti.push_back((t2 - t1) / info.iterations);
+      sum += sol->u[0](0);
+    }
+    print_percentiles("factorisation (prepare)", tf);
+    print_percentiles("IPM iteration (cold solve / iterations)", ti);
   } else if (std::strcmp(argv[1], "solve") == 0) {
     for (int r = 0; r < reps; ++r) {
       const QpInfo info = solver->solve(*qp, *sol, WarmStart::kCold);
