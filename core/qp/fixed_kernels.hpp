@@ -32,6 +32,10 @@ struct PacketOf<true> {
 };
 using Packet = PacketOf<(kFullP > 4)>::type;
 inline constexpr int kP = kFullP > 4 ? kFullP / 2 : kFullP;
+// Register block of the matrix products: kRP packets × kNC columns, measured per SIMD level
+// (docs/nmpc-measurements.md): 2-wide packets (SSE2, NEON) 3 × 3 (6 rows), 4-wide 2 × 4.
+inline constexpr int kRP = kP == 2 ? 3 : 2;
+inline constexpr int kNC = kP == 2 ? 3 : 4;
 constexpr std::size_t uz(int n) noexcept { return static_cast<std::size_t>(n); }
 
 
@@ -82,9 +86,14 @@ inline void micro_scalar(double* c, int ldc, const double* a, int lda, const dou
 template <int M, int NC, int K, bool kSub>
 inline void column_block(int i0, double* c, int ldc, const double* a, int lda, const double* b,
                          int brs, int bcs) noexcept {
-  constexpr int kRB = 2 * kP;  // rows of the main register block
+  constexpr int kRB = kRP * kP;  // rows of the main register block
   int i = i0;
-  for (; i + kRB <= M; i += kRB) micro<2, NC, K, kSub>(c + i, ldc, a + i, lda, b, brs, bcs);
+  for (; i + kRB <= M; i += kRB) micro<kRP, NC, K, kSub>(c + i, ldc, a + i, lda, b, brs, bcs);
+  if constexpr (kRP > 2)
+    if (i + 2 * kP <= M) {
+      micro<2, NC, K, kSub>(c + i, ldc, a + i, lda, b, brs, bcs);
+      i += 2 * kP;
+    }
   if (i + kP <= M) {
     micro<1, NC, K, kSub>(c + i, ldc, a + i, lda, b, brs, bcs);
     i += kP;
@@ -93,13 +102,14 @@ inline void column_block(int i0, double* c, int ldc, const double* a, int lda, c
   if constexpr (kTail > 0)
     if (i < M) micro_scalar<kTail, NC, K, kSub>(c + i, ldc, a + i, lda, b, brs, bcs);
 }
+
 // One column (matrix-vector products): c[r] ±= Σ_l a[r + l·lda]·b[l·brs] for the rows r in
-// [R0, M), all of them held in registers over the whole sum (≤ 13 packets for the sizes here: ≤ 26 rows with SSE2/
-// NEON, 52 with AVX), so that per term only b is broadcast once and every row packet costs one
-// load and one multiply-add (an FMA with AVX2). M − R0 not a multiple of the packet: the last
-// rows are summed as scalars. (For products with several columns the blocks above are
-// faster in time, though not in instructions: with 4-6 packets per column the accumulation is
-// latency-bound, measured.)
+// [R0, M), all of them held in registers over the whole sum (≤ 13 packets for the sizes
+// here: ≤ 26 rows with SSE2/NEON, 52 with AVX), so that per term only b is broadcast once
+// and every row packet costs one load and one multiply-add (an FMA with AVX2). M − R0 not a
+// multiple of the packet: the last rows are summed as scalars. (For products with several
+// columns the blocks above are faster in time, though not in instructions: with 4-6 packets
+// per column the accumulation is latency-bound, measured.)
 template <int R0, int M, int K, bool kSub>
 inline void column(double* c, const double* a, int lda, const double* b, int brs) noexcept {
   using Eigen::internal::padd;
@@ -139,8 +149,8 @@ template <int M, int N, int K, bool kLower = false, bool kSub = false>
 inline void gemm(double* c, int ldc, const double* a, int lda, const double* b, int brs,
                  int bcs) noexcept {
   static_assert(M > 0 && N > 0 && K > 0, "fixed sizes");
-  constexpr int kNC = 4;  // columns of a register block
-  constexpr int kRB = 2 * detail::kP;
+  constexpr int kNC = detail::kNC;  // columns of a register block
+  constexpr int kRB = detail::kRP * detail::kP;
   int j = 0;
   for (; j + kNC <= N; j += kNC) {
     const int i0 = kLower ? (j / kRB) * kRB : 0;
