@@ -13,7 +13,7 @@
 // from converging), so |q| − 1 stays at the one-interval integration drift and never
 // accumulates. N is compile-time (fixed memory); N = 10 and N = 20 are
 // compiled in nmpc_solver.cpp, each without (NG = 0: the boxes of eq. 14-15 only) and with
-// the actuator envelope (NG = kEnvelopeRows general rows per stage, wrench_envelope.hpp). All workspace lives in the object (~0.3 MB for N = 20: create
+// the actuator envelope (NG = kEnvelopeRows general rows per stage, wrench_envelope.hpp). All workspace lives in the object (~0.5 MB for N = 20: create
 // it on the heap at start-up).
 #include <cstdint>
 
