@@ -13,7 +13,7 @@
 // from converging), so |q| − 1 stays at the one-interval integration drift and never
 // accumulates. N is compile-time (fixed memory); N = 10 and N = 20 are
 // compiled in nmpc_solver.cpp, each without (NG = 0: the boxes of eq. 14-15 only) and with
-// the actuator envelope (NG = kEnvelopeRows general rows per stage, wrench_envelope.hpp). All workspace lives in the object (~0.3 MB for N = 20: create
+// the actuator envelope (NG = kEnvelopeRows general rows per stage, wrench_envelope.hpp). All workspace lives in the object (~0.5 MB for N = 20: create
 // it on the heap at start-up).
 #include <cstdint>
 
@@ -85,8 +85,12 @@ class NmpcSolver final : public NmpcSolverBase {
   static_assert(NG == 0 || NG == kEnvelopeRows, "general rows: none or the envelope's");
   using Qp = qp::OcpQp<kNx, kNu, N, NG>;
   using QpSolution = qp::OcpQpSolution<kNx, kNu, N, NG>;
-  // f, τ rows of A are [I 0] (ḟ = u_f); the envelope rows see only the wrench (6 columns).
-  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG, 6>;
+  // f, τ rows of A are [I 0] and of B [Δt·I] (ḟ = u_f, τ̇ = u_τ: kIntegratorInputs); the
+  // input cost is diagonal with no cross term (kDiagonalR, kZeroS, see linearise()); the
+  // envelope rows see only the wrench (6 columns). The solver relies on all of it: its solve() and
+  // prepare() assert it in debug builds, NmpcSolver.QpsHaveTheStructureTheirSolverIsHintedWith tests it.
+  using QpSolver = qp::RiccatiIpm<kNx, kNu, N, 6, NG, 6,
+                                  qp::kIntegratorInputs | qp::kZeroS | qp::kDiagonalR>;
 
   /// Start-up: solves the CARE for the terminal weight (allocates). Check terminal().ok.
   NmpcSolver(const NmpcParams& p, const RigidBodyParams& rb);
