@@ -71,9 +71,10 @@ add_test(NAME drivers_can_fc_missing_iface
 option(OMAV_HIL_CLOSED_LOOP_TESTS "Register the closed-loop CAN HIL tests (label hil, hil-closed-loop)" ON)
 if(OMAV_HIL_CLOSED_LOOP_TESTS)
   set(_modes fly esc-silent link-flap flood malformed)
-  # dds: opt-in (-DOMAV_HIL_DDS_TEST=ON) while it does not pass under User-Mode Linux on a
-  # loaded host (docs/ros2-wire.md, "--hal can over DDS").
-  option(OMAV_HIL_DDS_TEST "Register drivers_can_hil_closed_loop_dds (needs Cyclone DDS)" OFF)
+  # dds: registered by default since it passes under User-Mode Linux (2026-12-25: 4 of 4, one
+  # of them under stress-ng; docs/ros2-wire.md, "--hal can over DDS"); -DOMAV_HIL_DDS_TEST=OFF
+  # leaves it out.
+  option(OMAV_HIL_DDS_TEST "Register drivers_can_hil_closed_loop_dds (needs Cyclone DDS)" ON)
   if(TARGET omav_dds AND OMAV_HIL_DDS_TEST)
     list(APPEND _modes dds)
   endif()
