@@ -30,6 +30,9 @@ option(OMAV_NATIVE "Build with -march=native (tuned for the build machine)" OFF)
 # QP kernels (core/qp/fixed_kernels.hpp) take their packet width from it. Measured on the dev
 # VM (docs/nmpc-measurements.md): x86-64-v3 gives the fastest Riccati factorisation there, faster
 # than -march=native, whose -mtune=znver3 schedules the FMA accumulations worse.
+# omav_fc and omav_sim of a tuned build check at load time that the CPU has every extension the
+# compiler was allowed to use and otherwise exit 70 naming the missing ones, before any tuned
+# code runs (app/runtime/build_isa.hpp), instead of a SIGILL in whatever branch first uses one.
 set(OMAV_MARCH "" CACHE STRING "Build with -march=OMAV_MARCH (e.g. x86-64-v3); empty: baseline")
 # ROS 2 on the wire (issue 13): drivers/dds with Eclipse Cyclone DDS 0.10 (Debian 12:
 # cyclonedds-dev, cyclonedds-tools; tools/omav installs them). The aarch64 cross presets turn

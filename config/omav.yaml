@@ -344,6 +344,10 @@ dds:
   poll_rate_hz: 1000                     # DDS thread loop: odometry waits at most 1/rate for it
   fifo_priority: 70                      # SCHED_FIFO of the odometry path (DDS io thread, sim mocap),
                                          # 0..78 (below the RT threads); 0: SCHED_OTHER; --no-rt: 0
+  cpu: 1                                 # CPU of every DDS thread (io, command, sim mocap, Cyclone's
+                                         # own): not the allocation's/sim's CPU 0, where the loopback
+                                         # receive path (a softirq on the sender's CPU) delayed the
+                                         # 1 kHz sim thread's wake-ups; -1: any CPU. docs/runtime-measurements.md
   odometry_handover: listener            # listener: Cyclone's delivering thread hands the sample
                                          # over (one hop less, independent of the io thread's
                                          # writes); io_thread: the io thread's waitset. docs/ros2-wire.md

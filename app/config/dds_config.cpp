@@ -64,6 +64,9 @@ DdsConfig parse_dds(const YamlNode& root) {
   out.poll_rate_hz = d.in_range("poll_rate_hz", 100.0, 5000.0);
   // Below the real-time threads (runtime.threads: 79..81), above everything SCHED_OTHER.
   out.fifo_priority = d.integer("fifo_priority", 0, 78);
+  // The loopback receive path runs on the sender's CPU with preemption off: keep it off the
+  // CPU of the 200 Hz allocation / 1 kHz sim threads (docs/runtime-measurements.md).
+  out.cpu = d.integer("cpu", -1, 1023);
   out.odometry_handover = d.one_of("odometry_handover", {"io_thread", "listener"}) == "listener"
                               ? DdsConfig::OdometryHandover::kListener
                               : DdsConfig::OdometryHandover::kIoThread;
@@ -82,7 +85,7 @@ KeyField dds_keys() {
   using namespace keys;
   return key("dds", mapping({value("enabled"), value("domain_id"), value("namespace"), value("world_frame_id"),
                              value("body_frame_id"), value("sender_clock_estimate"), value("odometry_max_age_s"),
-                             value("odometry_future_tolerance_s"), value("poll_rate_hz"), value("fifo_priority"),
+                             value("odometry_future_tolerance_s"), value("poll_rate_hz"), value("fifo_priority"), value("cpu"),
                              value("odometry_handover"),
                              key("rates_hz", mapping({value("status"), value("predicted_path"), value("reference"),
                                                       value("wrench"), value("disturbance"),

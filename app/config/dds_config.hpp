@@ -34,6 +34,7 @@ struct DdsConfig {
   DdsRatesHz rates;
   double poll_rate_hz{1000.0};      // the DDS thread's loop: odometry hand-over delay <= 1/rate
   int fifo_priority{70};            // SCHED_FIFO of the odometry path's threads (io, sim mocap); 0: SCHED_OTHER
+  int cpu{-1};                      // CPU of every DDS thread (io, command, sim mocap and Cyclone's own); -1: any
   // Who hands an odometry sample to the control threads: the io thread (woken by a waitset)
   // or a Cyclone listener in the thread that delivers it (one hop less: docs/ros2-wire.md).
   enum class OdometryHandover : std::uint8_t { kIoThread, kListener };

@@ -19,6 +19,6 @@ if(TARGET omav_dds)
 endif()
 target_link_libraries(omav_fc PRIVATE omav_runtime omav_flight omav_faults omav_telemetry omav_config
                                       omav_sim_hal omav_drivers CLI11::CLI11 Threads::Threads)
-target_link_libraries(omav_fc PRIVATE omav_heap_hook omav_compose omav_trajectory omav_ops)
+target_link_libraries(omav_fc PRIVATE omav_heap_hook omav_build_isa omav_compose omav_trajectory omav_ops)
 target_compile_definitions(omav_fc PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 omav_strict_warnings(omav_fc)

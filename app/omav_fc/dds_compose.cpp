@@ -1,9 +1,12 @@
 #include "app/omav_fc/dds_compose.hpp"
 
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "app/config/dds_config.hpp"
 #include "app/omav_fc/flight_runtime.hpp"
+#include "app/runtime/cpu_affinity.hpp"
 #ifdef OMAV_HAVE_DDS
 #include "app/omav_fc/dds_mocap.hpp"
 #include "drivers/dds/participant.hpp"
@@ -45,6 +48,12 @@ bool compose_dds(const config::YamlNode& root, bool state_dds, hal::StateInput* 
   // it cannot parse) is an error message and exit 2, never a half-built node.
   auto impl = std::make_unique<DdsParts::Impl>();
   try {
+    // Cyclone starts its threads (receive, delivery, timed events, gc, lease) with the first
+    // participant: made under dds.cpu they inherit it (docs/config.md dds.cpu).
+    const runtime::ScopedThreadCpu on_dds_cpu(cfg.cpu);
+    if (on_dds_cpu.error() != 0)
+      std::fprintf(stderr, "omav_fc: dds: warning: CPU affinity to cpu %d refused (%s); Cyclone's threads run on any CPU\n",
+                   cfg.cpu, std::strerror(on_dds_cpu.error()));
     impl->node = std::make_unique<DdsNode>(cfg, state_dds, std::move(hooks));
     if (state_dds && world_samples != nullptr)
       impl->mocap = std::make_unique<DdsMocap>(cfg, *world_samples, world_period_ns, faults.odometry_vanish_at_s);
@@ -72,7 +81,8 @@ nlohmann::json dds_summary(const DdsParts& parts, bool state_dds) {
   nlohmann::json j = parts.impl->node->summary();
   j["state_input"] = state_dds ? "dds" : "hal";
   if (parts.impl->mocap)
-    j["mocap"] = {{"published", parts.impl->mocap->published()}, {"vanished", parts.impl->mocap->vanished()}};
+    j["mocap"] = {{"published", parts.impl->mocap->published()}, {"vanished", parts.impl->mocap->vanished()},
+                  {"pin_refused", parts.impl->mocap->pin_refused()}};
   return j;
 }
 #else

@@ -1,5 +1,7 @@
 #include "app/omav_fc/dds_mocap.hpp"
 
+#include "app/runtime/cpu_affinity.hpp"
+
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -36,7 +38,7 @@ struct DdsMocap::Impl {
 
 DdsMocap::DdsMocap(const config::DdsConfig& cfg, hal::StateInput& world_samples, std::int64_t sample_period_ns,
                    double vanish_at_s)
-    : impl_(std::make_unique<Impl>(cfg)), samples_(world_samples), fifo_priority_(cfg.fifo_priority), period_ns_(sample_period_ns), vanish_at_s_(vanish_at_s) {}
+    : impl_(std::make_unique<Impl>(cfg)), samples_(world_samples), fifo_priority_(cfg.fifo_priority), cpu_(cfg.cpu), period_ns_(sample_period_ns), vanish_at_s_(vanish_at_s) {}
 
 DdsMocap::~DdsMocap() { stop(); }
 
@@ -55,6 +57,10 @@ void DdsMocap::loop(const hal::TimeBase tb, const std::atomic<std::int64_t>& tak
   std::uint32_t last_seq = 0;
   bool any = false;
   nav_msgs_msg_dds__Odometry_ msg{};
+  if (const std::string w = runtime::pin_this_thread_or_warn("dds mocap", cpu_); !w.empty()) {
+    pin_refused_.store(true, std::memory_order_relaxed);
+    std::fprintf(stderr, "omav_fc: dds: %s\n", w.c_str());
+  }
   if (!set_dds_thread_fifo(fifo_priority_))
     std::fprintf(stderr, "omav_fc: dds: SCHED_FIFO %d refused for the mocap thread (running SCHED_OTHER)\n",
                  fifo_priority_);

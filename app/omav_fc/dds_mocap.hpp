@@ -37,6 +37,8 @@ class DdsMocap {
   void stop();
   std::uint64_t published() const noexcept { return published_.load(std::memory_order_relaxed); }
   bool vanished() const noexcept { return vanished_.load(std::memory_order_relaxed); }
+  /// The thread's dds.cpu affinity was refused (it then runs on any CPU).
+  bool pin_refused() const noexcept { return pin_refused_.load(std::memory_order_relaxed); }
 
  private:
   struct Impl;
@@ -44,9 +46,10 @@ class DdsMocap {
   std::unique_ptr<Impl> impl_;
   hal::StateInput& samples_;
   int fifo_priority_;
+  int cpu_;  // dds.cpu (-1: any)
   std::int64_t period_ns_;
   double vanish_at_s_;
-  std::atomic<bool> stop_{false}, vanished_{false};
+  std::atomic<bool> stop_{false}, vanished_{false}, pin_refused_{false};
   std::atomic<std::uint64_t> published_{0};
   std::thread thread_;
 };

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "app/omav_fc/flight_runtime.hpp"
+#include "app/runtime/cpu_affinity.hpp"
 #include "app/ops/command_text.hpp"
 #include "app/ops/operator_server.hpp"
 #include "drivers/dds/dds_state_input.hpp"
@@ -181,9 +182,17 @@ bool set_dds_thread_fifo(int priority) noexcept {
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
 }
 
+void DdsNode::pin(int cpu, const char* name) noexcept {
+  const std::string w = runtime::pin_this_thread_or_warn(name, cpu);
+  if (w.empty()) return;
+  bump(c_.pin_refused);
+  std::fprintf(stderr, "omav_fc: dds: %s\n", w.c_str());
+}
+
 // ---- io thread: odometry in, outputs out ----------------------------------------------------
 void DdsNode::io_loop() {
   Impl& m = *impl_;
+  pin(m.cfg.cpu, "dds io");
   if (!set_dds_thread_fifo(m.cfg.fifo_priority))
     std::fprintf(stderr, "omav_fc: dds: SCHED_FIFO %d refused for the io thread (running SCHED_OTHER)\n",
                  m.cfg.fifo_priority);
@@ -293,6 +302,7 @@ void DdsNode::io_loop() {
 // ---- command thread: commands in, replies out ------------------------------------------------
 void DdsNode::command_loop() {
   Impl& m = *impl_;
+  pin(m.cfg.cpu, "dds command");
   auto reply = [&](const std::string& text, bool accepted) {
     bump(accepted ? c_.accepted : c_.refused);
     m.reply_msg.set(text.c_str());
@@ -414,6 +424,8 @@ nlohmann::json DdsNode::summary() const {
                              {"disturbance", n(c_.disturbance_sent)},
                              {"actuators", n(c_.actuators_sent)},
                              {"predicted_path", n(c_.path_sent)}}},
+                   {"affinity", {{"cpu", m.cfg.cpu}, {"pin_refused", n(c_.pin_refused)},
+                                 {"other_threads", cyclone_threads_affinity()}}},
                    {"cpu", {{"io", io_cpu_.summary()},
                             {"command", cmd_cpu_.summary()},
                             {"other_threads_cpu_s", cyclone_threads_cpu()}}}};

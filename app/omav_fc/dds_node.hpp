@@ -63,7 +63,7 @@ bool set_dds_thread_fifo(int priority) noexcept;
 
 struct DdsNodeCounters {
   std::atomic<std::uint64_t> operator_lines{0}, poses{0}, trajectories{0}, accepted{0}, refused{0},
-      replies_not_written{0}, writes_failed{0};
+      replies_not_written{0}, writes_failed{0}, pin_refused{0};
   std::atomic<std::uint64_t> status_sent{0}, reference_sent{0}, wrench_sent{0}, disturbance_sent{0},
       actuators_sent{0}, path_sent{0};
 };
@@ -96,6 +96,7 @@ class DdsNode {
   struct Impl;
   void io_loop();
   void command_loop();
+  void pin(int cpu, const char* name) noexcept;  // the calling thread to dds.cpu; counted, warned if refused
   std::unique_ptr<Impl> impl_;
   DdsNodeCounters c_;
   ThreadCpuMeter io_cpu_, cmd_cpu_;

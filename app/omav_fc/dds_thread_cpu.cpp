@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace omav::fc {
 
@@ -75,6 +77,25 @@ nlohmann::json cyclone_threads_cpu() {
   }
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [name, s] : by_name) j[name] = s;
+  return j;
+}
+
+nlohmann::json cyclone_threads_affinity() {
+  namespace fs = std::filesystem;
+  std::map<std::string, std::set<std::string>> by_name;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream in(e.path() / "status");
+    std::string line, name, cpus;
+    while (std::getline(in, line)) {
+      if (line.rfind("Name:", 0) == 0) name = line.substr(line.find_first_not_of(" \t", 5));
+      if (line.rfind("Cpus_allowed_list:", 0) == 0) cpus = line.substr(line.find_first_not_of(" \t", 18));
+    }
+    if (name.empty() || name == "omav_fc") continue;  // as cyclone_threads_cpu()
+    by_name[name].insert(cpus);
+  }
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, lists] : by_name) j[name] = nlohmann::json(std::vector<std::string>(lists.begin(), lists.end()));
   return j;
 }
 

@@ -39,4 +39,8 @@ class ThreadCpuMeter {
 /// (reads /proc/self/task/*/stat); {} where /proc is not readable.
 nlohmann::json cyclone_threads_cpu();
 
+/// The same threads' allowed CPUs (/proc/self/task/*/status Cpus_allowed_list, e.g. "1" or
+/// "0-1"), grouped by name: {name: [list, ...]} with each distinct list once. Non-RT, report time.
+nlohmann::json cyclone_threads_affinity();
+
 }  // namespace omav::fc

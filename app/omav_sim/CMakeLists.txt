@@ -9,5 +9,5 @@ target_link_libraries(omav_app_libs INTERFACE omav_simrun)
 
 find_package(CLI11 REQUIRED)
 add_executable(omav_sim main.cpp)
-target_link_libraries(omav_sim PRIVATE omav_simrun CLI11::CLI11)
+target_link_libraries(omav_sim PRIVATE omav_simrun omav_build_isa CLI11::CLI11)
 omav_strict_warnings(omav_sim)

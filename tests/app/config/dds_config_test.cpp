@@ -21,6 +21,7 @@ dds:
   odometry_future_tolerance_s: 0.001
   poll_rate_hz: 2000
   fifo_priority: 60
+  cpu: 1
   odometry_handover: listener
   rates_hz:
     status: 5
@@ -49,6 +50,8 @@ TEST(DdsConfig, ParsesEveryField) {
   EXPECT_EQ(c.odometry_future_tolerance_ns, 1'000'000);
   EXPECT_DOUBLE_EQ(c.poll_rate_hz, 2000.0);
   EXPECT_EQ(c.fifo_priority, 60);
+  EXPECT_EQ(c.cpu, 1);
+  EXPECT_EQ(parse_dds(YamlNode::load_string(replace(kGood, "cpu: 1", "cpu: -1"), "test.yaml")).cpu, -1);
   EXPECT_EQ(c.odometry_handover, DdsConfig::OdometryHandover::kListener);
   EXPECT_EQ(parse_dds(YamlNode::load_string(replace(kGood, "odometry_handover: listener", "odometry_handover: io_thread"),
                                             "test.yaml"))
@@ -91,6 +94,8 @@ TEST(DdsConfig, StampLimitsAndRatesHaveTheirRanges) {
   expect_error(replace(kGood, "status: 5", "status: 500"), "dds.rates_hz.status", "[0.1, 200]");
   expect_error(replace(kGood, "poll_rate_hz: 2000", "poll_rate_hz: 10"), "dds.poll_rate_hz", "[100, 5000]");
   expect_error(replace(kGood, "fifo_priority: 60", "fifo_priority: 79"), "dds.fifo_priority", "[0, 78]");
+  expect_error(replace(kGood, "cpu: 1", "cpu: -2"), "dds.cpu", "[-1, 1023]");
+  expect_error(replace(kGood, "cpu: 1", "cpu: one"), "dds.cpu", "an integer");
   expect_error(replace(kGood, "enabled: true", "enabled: maybe"), "dds.enabled", "true or false");
   expect_error(replace(kGood, "odometry_handover: listener", "odometry_handover: callback"), "dds.odometry_handover",
                "io_thread");

@@ -510,6 +510,20 @@ TEST(OmavFcDds, FliesTheFigureEightReceivedAsMultiDofTrajectoryWithOdometryOverD
   std::printf("other threads' CPU s (Cyclone's by name): %s\n", rt["dds"]["cpu"]["other_threads_cpu_s"].dump().c_str());
   EXPECT_TRUE(rt["dds"]["cpu"]["other_threads_cpu_s"].contains("recv")) << rt["dds"]["cpu"].dump();
 
+  // dds.cpu (config/omav.yaml: 1): the io, command and mocap threads pinned themselves, and every
+  // thread of Cyclone's (started with the participants, made under that affinity) inherited it,
+  // so the loopback softirqs of DDS sends stay off the allocation/sim CPU 0.
+  const json& aff = rt["dds"]["affinity"];
+  std::printf("dds affinity: %s\n", aff.dump().c_str());
+  ASSERT_EQ(aff["cpu"].get<int>(), 1) << "config/omav.yaml dds.cpu";
+  if (sysconf(_SC_NPROCESSORS_ONLN) >= 2) {
+    EXPECT_EQ(aff["pin_refused"].get<std::uint64_t>(), 0u);
+    EXPECT_FALSE(rt["dds"]["mocap"]["pin_refused"].get<bool>());
+    ASSERT_TRUE(aff["other_threads"].contains("recv")) << aff.dump();
+    for (const auto& [name, lists] : aff["other_threads"].items())
+      EXPECT_EQ(lists, json::array({"1"})) << "Cyclone thread '" << name << "' not on dds.cpu 1";
+  }
+
   // Rates: status 10 Hz, actuators 50 Hz (dds.rates_hz) over 5 s, within 20 % (a loaded VM
   // may delay the DDS thread; a missing or doubled schedule is far outside).
   std::printf("received over 5 s: status %zu, actuators %zu, reference %zu, wrench %zu, predicted_path %zu\n",
