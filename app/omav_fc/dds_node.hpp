@@ -1,6 +1,6 @@
 #pragma once
 // omav_fc's ROS 2 / DDS node (issue 13; docs/ros2-wire.md "In omav_fc"): two non-real-time
-// threads of omav_fc (unpinned, never attached to the heap/lock monitor; the io thread at
+// threads of omav_fc (on dds.cpu, never attached to the heap/lock monitor; the io thread at
 // SCHED_FIFO dds.fifo_priority, below the RT threads, the command thread SCHED_OTHER) around
 // drivers/dds. Cyclone allocates and locks inside every take and write, so nothing of it runs
 // on the allocation or NMPC threads; what crosses over is fixed-size and lock-free:

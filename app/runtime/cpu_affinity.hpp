@@ -1,6 +1,6 @@
 #pragma once
 // CPU affinity of non-real-time threads (the DDS node's, issue 13; docs/runtime-measurements.md
-// "Jitter with DDS traffic"): pin the calling thread to one CPU, or pin it only for a scope so
+// "With DDS traffic"): pin the calling thread to one CPU, or pin it only for a scope so
 // that the threads a library starts inside it (Cyclone DDS creates its receive, delivery,
 // timed-event and gc threads when the first participant is made) inherit the CPU.
 // Why: on loopback, the receiving half of a send runs as a softirq on the *sender's* CPU with
