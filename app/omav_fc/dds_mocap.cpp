@@ -1,14 +1,13 @@
 #include "app/omav_fc/dds_mocap.hpp"
 
-#include "app/runtime/cpu_affinity.hpp"
-
 #include <array>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 
-#include "drivers/dds/odometry_conversion.hpp"
 #include "app/omav_fc/dds_node.hpp"
+#include "app/runtime/cpu_affinity.hpp"
+#include "drivers/dds/odometry_conversion.hpp"
 #include "drivers/dds/participant.hpp"
 
 namespace omav::fc {

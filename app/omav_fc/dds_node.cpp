@@ -182,7 +182,7 @@ bool set_dds_thread_fifo(int priority) noexcept {
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
 }
 
-void DdsNode::pin(int cpu, const char* name) noexcept {
+void DdsNode::pin(int cpu, const char* name) {
   const std::string w = runtime::pin_this_thread_or_warn(name, cpu);
   if (w.empty()) return;
   bump(c_.pin_refused);

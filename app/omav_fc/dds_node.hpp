@@ -96,7 +96,7 @@ class DdsNode {
   struct Impl;
   void io_loop();
   void command_loop();
-  void pin(int cpu, const char* name) noexcept;  // the calling thread to dds.cpu; counted, warned if refused
+  void pin(int cpu, const char* name);  // the calling thread to dds.cpu; counted, warned if refused
   std::unique_ptr<Impl> impl_;
   DdsNodeCounters c_;
   ThreadCpuMeter io_cpu_, cmd_cpu_;

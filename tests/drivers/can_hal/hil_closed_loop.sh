@@ -15,9 +15,11 @@
 #                     loop keeps its rate, the send errors and the link-down event are counted,
 #                     the socket reopens, commands reach the emulator again after the flap.
 #   MODE flood      : from FAULT_AT s of flight until 3 s before the end, can-utils cangen floods
-#                     the bus with random 29-bit frames (FLOOD_HZ, 500/s) and with random frames
-#                     under esc.Status's id from node 120 (TARGET_HZ, 100/s; they pass omav_fc's
-#                     receive filter): rate kept, tracking kept (no failsafe, RMSE within
+#                     the bus with random 29-bit frames (FLOOD_HZ, 500/s) and, over the first half
+#                     of that window, with random frames under esc.Status's id from node 120
+#                     (TARGET_HZ, 100/s; they pass omav_fc's receive filter; half the window so
+#                     that a loaded host, which stretched them ×1.7, still ends them before
+#                     omav_fc ends and every one is counted): rate kept, tracking kept (no failsafe, RMSE within
 #                     FAULT_RMSE_TOL of omav_sim's), the garbage counted by the reassembler.
 #   MODE malformed  : from FAULT_AT s of flight, canplayer injects ROUNDS rounds (0.4 s apart) of
 #                     hand-made esc.Status transfers from node 120: a bad CRC, a toggle error, a
@@ -195,7 +197,8 @@ FLOOD_HZ=${FLOOD_HZ:-500}; TARGET_HZ=${TARGET_HZ:-100}; ROUNDS=${ROUNDS:-10}
 # The flood runs from FAULT_AT s of flight until 3 s before the end.
 FLOOD_S=$(echo "$SECS $FAULT_AT" | awk '{d = $1 - $2 - 3; print (d < 1 ? 1 : d)}')
 FLOOD_GAP_MS=$(echo "$FLOOD_HZ" | awk '{print 5000/$1}'); TARGET_GAP_MS=$(echo "$TARGET_HZ" | awk '{print 5000/$1}')
-TARGET_N=$(echo "$FLOOD_S $TARGET_HZ" | awk '{printf "%d", $1*$2}')
+# The targeted frames over the first half of the flood window (see MODE flood above).
+TARGET_N=$(echo "$FLOOD_S $TARGET_HZ" | awk '{printf "%d", $1*$2/2}')
 CAN_HIL=${CAN_HIL:-$(dirname "$FC")/../../tests/can_hil}
 export CFG FLOOD_S FLOOD_HZ FLOOD_GAP_MS TARGET_GAP_MS TARGET_N CAN_HIL
 
