@@ -19,6 +19,20 @@ std::int64_t clock_ns(clockid_t id) noexcept {
   clock_gettime(id, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
+
+// Each thread of this process that is not one of omav_fc's own (those keep the process name
+// "omav_fc": the main thread and omav_fc's unnamed threads): f(its /proc/self/task/<tid>, name).
+template <class F>
+void for_each_library_thread(F&& f) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream comm(e.path() / "comm");
+    std::string name;
+    if (!std::getline(comm, name) || name.empty() || name == "omav_fc") continue;
+    f(e.path(), name);
+  }
+}
 }  // namespace
 
 void ThreadCpuMeter::start() noexcept {
@@ -53,19 +67,15 @@ nlohmann::json ThreadCpuMeter::summary() const {
 }
 
 nlohmann::json cyclone_threads_cpu() {
-  namespace fs = std::filesystem;
   const double tick_s = 1.0 / static_cast<double>(sysconf(_SC_CLK_TCK));
   std::map<std::string, double> by_name;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/proc/self/task", ec)) {
-    std::ifstream in(e.path() / "stat");
+  for_each_library_thread([&](const std::filesystem::path& task, const std::string& name) {
+    std::ifstream in(task / "stat");
     std::string line;
-    if (!std::getline(in, line)) continue;
+    if (!std::getline(in, line)) return;
     // pid (comm) state ... field 14 utime, 15 stime; comm may hold spaces: split at the last ')'.
-    const auto open = line.find('('), close = line.rfind(')');
-    if (open == std::string::npos || close == std::string::npos || close < open) continue;
-    const std::string comm = line.substr(open + 1, close - open - 1);
-    if (comm == "omav_fc") continue;  // the main thread and omav_fc's own unnamed threads
+    const auto close = line.rfind(')');
+    if (close == std::string::npos || close + 2 > line.size()) return;
     std::istringstream rest(line.substr(close + 2));
     std::string field;
     double utime = 0, stime = 0;
@@ -73,27 +83,21 @@ nlohmann::json cyclone_threads_cpu() {
       if (i == 14) utime = std::stod(field);
       if (i == 15) stime = std::stod(field);
     }
-    by_name[comm] += (utime + stime) * tick_s;
-  }
+    by_name[name] += (utime + stime) * tick_s;
+  });
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [name, s] : by_name) j[name] = s;
   return j;
 }
 
 nlohmann::json cyclone_threads_affinity() {
-  namespace fs = std::filesystem;
   std::map<std::string, std::set<std::string>> by_name;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/proc/self/task", ec)) {
-    std::ifstream in(e.path() / "status");
-    std::string line, name, cpus;
-    while (std::getline(in, line)) {
-      if (line.rfind("Name:", 0) == 0) name = line.substr(line.find_first_not_of(" \t", 5));
-      if (line.rfind("Cpus_allowed_list:", 0) == 0) cpus = line.substr(line.find_first_not_of(" \t", 18));
-    }
-    if (name.empty() || name == "omav_fc") continue;  // as cyclone_threads_cpu()
-    by_name[name].insert(cpus);
-  }
+  for_each_library_thread([&](const std::filesystem::path& task, const std::string& name) {
+    std::ifstream in(task / "status");
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("Cpus_allowed_list:", 0) == 0) by_name[name].insert(line.substr(line.find_first_not_of(" \t", 18)));
+  });
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [name, lists] : by_name) j[name] = nlohmann::json(std::vector<std::string>(lists.begin(), lists.end()));
   return j;

@@ -26,7 +26,9 @@ omav_strict_warnings(omav_heap_hook)
 # for the baseline ISA (the last -march wins), build_isa_flags.cpp with the build's flags.
 add_library(omav_build_isa OBJECT build_isa.cpp build_isa_flags.cpp)
 target_include_directories(omav_build_isa PUBLIC ${PROJECT_SOURCE_DIR})
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND (OMAV_NATIVE OR OMAV_MARCH))
+# Always on x86-64, not only with OMAV_MARCH / OMAV_NATIVE: a -march in CMAKE_CXX_FLAGS tunes the
+# build as well, and the check must not itself use what it checks for.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_source_files_properties(build_isa.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64;-mtune=generic")
 endif()
 omav_strict_warnings(omav_build_isa)
